@@ -1,0 +1,54 @@
+"""Base motion from the momentum constraint, and the joint torques (method.md fact 5).
+
+The formulas take cos q2 and sin q2 as inputs and use only arithmetic, so the same functions serve
+numpy arrays and CasADi expressions (the optimiser builds its NLP from them).
+
+Kinetic energy: T = ½(α0 θ̇0² + α1 θ̇1² + α2 θ̇2² + 2 α3 cos q2 θ̇1 θ̇2); zero angular momentum:
+α0 θ̇0 + (α1 + α3 cos q2) θ̇1 + (α2 + α3 cos q2) θ̇2 = 0.
+"""
+
+from __future__ import annotations
+
+from typing import Any, TypeVar
+
+from solver.model import Coefficients
+
+__all__ = ["base_acceleration", "base_rate", "joint_torques", "momentum"]
+
+N = TypeVar("N", bound=Any)
+
+
+def base_rate(k: Coefficients, c2: N, d_theta1: N, d_q2: N) -> N:
+    """θ̇0 = −[(α1 + α2 + 2 α3 c2) θ̇1 + (α2 + α3 c2) q̇2] / α0."""
+    out: N = -((k.alpha1 + k.alpha2 + 2.0 * k.alpha3 * c2) * d_theta1 + (k.alpha2 + k.alpha3 * c2) * d_q2) / (
+        k.alpha0
+    )
+    return out
+
+
+def base_acceleration(k: Coefficients, c2: N, s2: N, d_theta1: N, dd_theta1: N, d_q2: N, dd_q2: N) -> N:
+    """θ̈0, the time derivative of :func:`base_rate` (using d(cos q2)/dt = −sin q2 q̇2)."""
+    out: N = -(
+        (k.alpha1 + k.alpha2 + 2.0 * k.alpha3 * c2) * dd_theta1
+        - 2.0 * k.alpha3 * s2 * d_q2 * d_theta1
+        + (k.alpha2 + k.alpha3 * c2) * dd_q2
+        - k.alpha3 * s2 * d_q2 * d_q2
+    ) / k.alpha0
+    return out
+
+
+def joint_torques(
+    k: Coefficients, c2: N, s2: N, dd_theta0: N, d_theta1: N, dd_theta1: N, dd_theta2: N
+) -> tuple[N, N]:
+    """Joint torques: τ1 = −α0 θ̈0 (reaction on the base), τ2 = α2 θ̈2 + α3 c2 θ̈1 + α3 s2 θ̇1²."""
+    tau1: N = -k.alpha0 * dd_theta0
+    tau2: N = k.alpha2 * dd_theta2 + k.alpha3 * c2 * dd_theta1 + k.alpha3 * s2 * d_theta1 * d_theta1
+    return tau1, tau2
+
+
+def momentum(k: Coefficients, c2: N, d_theta0: N, d_theta1: N, d_theta2: N) -> N:
+    """Total angular momentum about the system CM (zero along every plan)."""
+    out: N = (
+        k.alpha0 * d_theta0 + (k.alpha1 + k.alpha3 * c2) * d_theta1 + (k.alpha2 + k.alpha3 * c2) * d_theta2
+    )
+    return out

@@ -1,0 +1,266 @@
+"""The steps a manoeuvre is made of, each a rest-to-rest quintic in time, and their sequence.
+
+- :class:`QuarticSegment`: the paper's regular step (θ1 quintic, u quartic in θ1, q2 from the inverse
+  transform on one branch σ).
+- :class:`LockedElbowSegment`: q2 held at q2* while θ1 moves; θ0 = θ0_start + f1(cos q2*)(θ1 − θ1_start)
+  (method.md fact 6; the paper's example C and the middle step of a three-step manoeuvre).
+- :class:`ElbowSegment`: θ1 held while q2 moves; θ0 follows fact 3 in closed form.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from solver.model import Coefficients
+from solver.motion import Motion, motion_from_paths
+from solver.polynomial import QuarticPath, quintic
+
+__all__ = [
+    "ElbowSegment",
+    "LockedElbowSegment",
+    "QuarticSegment",
+    "Segment",
+    "SegmentKind",
+    "Trajectory",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Instants per segment at which peak torques and rates are measured.
+PEAK_GRID = 2001
+
+
+class SegmentKind(Enum):
+    """The kind of a step."""
+
+    QUARTIC = "quartic"
+    LOCKED_ELBOW = "locked_elbow"
+    ELBOW = "elbow"
+
+
+class Segment(Protocol):
+    """One rest-to-rest step of duration ``duration`` [s]."""
+
+    @property
+    def kind(self) -> SegmentKind: ...
+
+    @property
+    def duration(self) -> float: ...
+
+    @property
+    def q2_start(self) -> float: ...
+
+    @property
+    def q2_end(self) -> float: ...
+
+    @property
+    def theta0_end(self) -> float: ...
+
+    def evaluate(self, t: FloatArray) -> Motion:
+        """The motion at local instants ``t`` in [0, duration]."""
+        ...
+
+
+def _timing(t: FloatArray, duration: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    tau = np.clip(np.asarray(t, dtype=float) / duration, 0.0, 1.0)
+    s, ds, dds = quintic(tau)
+    return s, ds / duration, dds / duration**2
+
+
+@dataclass(frozen=True)
+class QuarticSegment:
+    """The regular step: w = θ1 = w_in + h s(t/T), u = quartic(w), q2 = σ acos(x(w))."""
+
+    k: Coefficients
+    path: QuarticPath
+    sigma: int
+    duration: float
+    theta0_end: float
+    q2_start: float
+    q2_end: float
+
+    @property
+    def kind(self) -> SegmentKind:
+        """:attr:`SegmentKind.QUARTIC`."""
+        return SegmentKind.QUARTIC
+
+    def evaluate(self, t: FloatArray) -> Motion:
+        """The motion at local instants ``t``; needs |x| < 1 at every instant (see the certificate)."""
+        k, p = self.k, self.path
+        s, ds, dds = _timing(t, self.duration)
+        omega, d_omega, dd_omega = p.h * s, p.h * ds, p.h * dds
+        x, dx, ddx = p.x(omega)
+        c2 = np.clip(x, -1.0, 1.0)
+        s2 = self.sigma * np.sqrt(np.maximum(0.0, 1.0 - c2 * c2))
+        q2 = self.sigma * np.arccos(c2)
+        dq2_dw = -dx / s2
+        ddq2_dw = -(ddx + c2 * dq2_dw * dq2_dw) / s2
+        theta1 = p.w_in + omega
+        theta0 = (p.u(omega) - k.alpha2 * (theta1 + q2) - k.alpha3 * s2) / k.alpha0
+        return motion_from_paths(
+            k,
+            np.asarray(t, dtype=float),
+            theta0,
+            (theta1, d_omega, dd_omega),
+            (q2, dq2_dw * d_omega, ddq2_dw * d_omega**2 + dq2_dw * dd_omega),
+            c2,
+            s2,
+        )
+
+
+@dataclass(frozen=True)
+class LockedElbowSegment:
+    """q2 ≡ ``q2_star`` while θ1 moves from ``theta1_start`` by ``delta_theta1``."""
+
+    k: Coefficients
+    theta0_start: float
+    theta1_start: float
+    delta_theta1: float
+    q2_star: float
+    duration: float
+
+    @property
+    def kind(self) -> SegmentKind:
+        """:attr:`SegmentKind.LOCKED_ELBOW`."""
+        return SegmentKind.LOCKED_ELBOW
+
+    @property
+    def q2_start(self) -> float:
+        """q2 at the start (= q2*)."""
+        return self.q2_star
+
+    @property
+    def q2_end(self) -> float:
+        """q2 at the end (= q2*)."""
+        return self.q2_star
+
+    @property
+    def theta0_end(self) -> float:
+        """θ0 at the end: θ0_start + f1(cos q2*) Δθ1."""
+        return self.theta0_start + self.k.f1(math.cos(self.q2_star)) * self.delta_theta1
+
+    def evaluate(self, t: FloatArray) -> Motion:
+        """The motion at local instants ``t``."""
+        s, ds, dds = _timing(t, self.duration)
+        ones = np.ones_like(s)
+        zeros = np.zeros_like(s)
+        theta1 = self.theta1_start + self.delta_theta1 * s
+        theta0 = self.theta0_start + self.k.f1(math.cos(self.q2_star)) * self.delta_theta1 * s
+        return motion_from_paths(
+            self.k,
+            np.asarray(t, dtype=float),
+            theta0,
+            (theta1, self.delta_theta1 * ds, self.delta_theta1 * dds),
+            (self.q2_star * ones, zeros, zeros),
+            math.cos(self.q2_star) * ones,
+            math.sin(self.q2_star) * ones,
+        )
+
+
+@dataclass(frozen=True)
+class ElbowSegment:
+    """θ1 ≡ ``theta1`` while q2 moves from ``q2_start`` to ``q2_end`` (no wrapping)."""
+
+    k: Coefficients
+    theta0_start: float
+    theta1: float
+    q2_start: float
+    q2_end: float
+    duration: float
+
+    @property
+    def kind(self) -> SegmentKind:
+        """:attr:`SegmentKind.ELBOW`."""
+        return SegmentKind.ELBOW
+
+    @property
+    def theta0_end(self) -> float:
+        """θ0 at the end: θ0_start + Δθ02 (method.md fact 3)."""
+        return self.theta0_start + self.k.delta_theta02(self.q2_start, self.q2_end)
+
+    def evaluate(self, t: FloatArray) -> Motion:
+        """The motion at local instants ``t``."""
+        k = self.k
+        s, ds, dds = _timing(t, self.duration)
+        dq = self.q2_end - self.q2_start
+        q2 = self.q2_start + dq * s
+        c2, s2 = np.cos(q2), np.sin(q2)
+        theta0 = (
+            self.theta0_start
+            - (k.alpha2 * (q2 - self.q2_start) + k.alpha3 * (s2 - math.sin(self.q2_start))) / k.alpha0
+        )
+        zeros = np.zeros_like(s)
+        return motion_from_paths(
+            k,
+            np.asarray(t, dtype=float),
+            theta0,
+            (self.theta1 * np.ones_like(s), zeros, zeros),
+            (q2, dq * ds, dq * dds),
+            c2,
+            s2,
+        )
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Segments played one after another from t = 0; ``duration`` is the sum of theirs."""
+
+    segments: tuple[Segment, ...]
+
+    @property
+    def duration(self) -> float:
+        """Total duration [s]."""
+        return float(sum(seg.duration for seg in self.segments))
+
+    @property
+    def starts(self) -> tuple[float, ...]:
+        """Start time of each segment [s]."""
+        out, t = [], 0.0
+        for seg in self.segments:
+            out.append(t)
+            t += seg.duration
+        return tuple(out)
+
+    def evaluate(self, t: FloatArray) -> Motion:
+        """The motion at global instants ``t`` (each instant belongs to the first segment containing it)."""
+        t = np.asarray(t, dtype=float)
+        starts = self.starts
+        parts: list[Motion] = []
+        order = np.argsort(t, kind="stable")
+        ts = t[order]
+        edges = [*starts[1:], math.inf]
+        lo = 0
+        for seg, t0, t1 in zip(self.segments, starts, edges, strict=True):
+            hi = int(np.searchsorted(ts, t1, side="left")) if math.isfinite(t1) else ts.size
+            if hi > lo:
+                m = seg.evaluate(ts[lo:hi] - t0)
+                parts.append(_shift(m, t0))
+            lo = hi
+        joined = Motion.concatenate(parts)
+        inverse = np.empty_like(order)
+        inverse[order] = np.arange(order.size)
+        return Motion(**{name: getattr(joined, name)[inverse] for name in joined.__dataclass_fields__})
+
+    def sample(self, n: int) -> Motion:
+        """The motion at ``n`` evenly spaced instants from 0 to the total duration."""
+        return self.evaluate(np.linspace(0.0, self.duration, n))
+
+    def peaks(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(peak |τ1|, |τ2|) [N m] and (peak |q̇1|, |q̇2|) [rad/s] on a dense grid of each segment."""
+        tau = [0.0, 0.0]
+        rate = [0.0, 0.0]
+        for seg in self.segments:
+            m = seg.evaluate(np.linspace(0.0, seg.duration, PEAK_GRID))
+            tau = [max(tau[0], float(np.max(np.abs(m.tau1)))), max(tau[1], float(np.max(np.abs(m.tau2))))]
+            rate = [max(rate[0], float(np.max(np.abs(m.d_q1)))), max(rate[1], float(np.max(np.abs(m.d_q2))))]
+        return (tau[0], tau[1]), (rate[0], rate[1])
+
+
+def _shift(m: Motion, t0: float) -> Motion:
+    return Motion(**{**{n: getattr(m, n) for n in m.__dataclass_fields__}, "t": m.t + t0})

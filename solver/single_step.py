@@ -1,0 +1,232 @@
+"""One smooth step (paper section 2): the quintic w(t) and the quartic u(w) for given b4 and θ0_fin.
+
+:class:`SingleStepProblem` holds the endpoints and exposes the affine map (b4, θ0_fin) → x(w)
+(method.md fact 1) that the feasibility map and the optimiser build on; :func:`plan_single_step`
+plans with fixed b4 and θ0_fin (the paper's mode).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from solver.bounds import BOUND_TOL, BaseRotationBounds, base_rotation_bounds
+from solver.certificate import SINGULAR_TOL, Certificate, certify
+from solver.errors import InputError
+from solver.kinematics import Configuration, JointConfig, resolve_endpoints
+from solver.model import System
+from solver.polynomial import QuarticPath
+from solver.result import Method, Plan, PlanResult, PlanStatus
+from solver.segments import LockedElbowSegment, QuarticSegment, Segment, Trajectory
+
+__all__ = ["SingleStepProblem", "check_duration", "check_samples", "plan_single_step"]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: |Δθ1| below this [rad] means θ1 does not move.
+ROTATION_TOL = 1e-12
+
+
+def check_duration(duration: float, field: str = "duration") -> float:
+    """``duration`` as a float, or :class:`InputError` unless it is finite and > 0 s."""
+    if isinstance(duration, bool) or not isinstance(duration, int | float) or not math.isfinite(duration):
+        raise InputError(field, duration, "must be a finite number of seconds")
+    if duration <= 0.0:
+        raise InputError(field, duration, "must be > 0 s")
+    return float(duration)
+
+
+def check_samples(samples: int, field: str = "samples") -> int:
+    """``samples`` as an int, or :class:`InputError` unless it is an integer from 2 to 1,000,000."""
+    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or not 2 <= samples <= 1_000_000:
+        raise InputError(field, samples, "must be an integer from 2 to 1000000")
+    return int(samples)
+
+
+def check_finite(field: str, value: float) -> float:
+    """``value`` as a float, or :class:`InputError` unless it is a finite number."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(field, value, "must be a finite number")
+    return float(value)
+
+
+def exact_cos_range(q2_a: float, q2_b: float) -> tuple[float, float]:
+    """min and max of cos q2 as q2 moves monotonically from ``q2_a`` to ``q2_b`` (|q2| <= π)."""
+    lo_q, hi_q = min(q2_a, q2_b), max(q2_a, q2_b)
+    c_max = 1.0 if lo_q <= 0.0 <= hi_q else max(math.cos(q2_a), math.cos(q2_b))
+    c_min = -1.0 if (lo_q <= -math.pi or hi_q >= math.pi) else min(math.cos(q2_a), math.cos(q2_b))
+    return c_min, c_max
+
+
+@dataclass(frozen=True)
+class StructuralCheck:
+    """Whether one smooth step can join the endpoints at all, before b4 and θ0_fin are chosen."""
+
+    status: PlanStatus
+    detail: str
+
+    @property
+    def ok(self) -> bool:
+        """True if nothing structural prevents a single step."""
+        return self.status is PlanStatus.OK
+
+
+class SingleStepProblem:
+    """A single step between fixed (θ1, q2) endpoints; b4 and θ0_fin are the free parameters.
+
+    ``start`` and ``goal`` are joint-form endpoints as returned by
+    :func:`~solver.kinematics.resolve_endpoints`; the goal's θ0 is not used.
+    """
+
+    def __init__(self, system: System, start: JointConfig, goal: JointConfig) -> None:
+        self.system = system
+        self.k = system.coefficients
+        self.start = start
+        self.goal = goal
+        self.q2_in = start.theta2 - start.theta1
+        self.q2_fin = goal.theta2 - goal.theta1
+        self.h = goal.theta1 - start.theta1
+        self.sigma = -1 if (self.q2_in < 0.0 or self.q2_fin < 0.0) else 1
+        k = self.k
+        self.u_in = k.alpha0 * start.theta0 + k.alpha2 * start.theta2 + k.alpha3 * math.sin(self.q2_in)
+        self.v_in = k.alpha1 + 2.0 * k.alpha3 * math.cos(self.q2_in)
+        self.v_fin = k.alpha1 + 2.0 * k.alpha3 * math.cos(self.q2_fin)
+        #: u_fin without its α0 θ0_fin term.
+        self.u_fin_rest = k.alpha2 * goal.theta2 + k.alpha3 * math.sin(self.q2_fin)
+        c_in, c_fin = math.cos(self.q2_in), math.cos(self.q2_fin)
+        self.singular_start = abs(c_in) >= 1.0 - SINGULAR_TOL
+        self.singular_end = abs(c_fin) >= 1.0 - SINGULAR_TOL
+        self.degenerate = self.singular_start and self.singular_end and abs(self.q2_fin - self.q2_in) <= 1e-9
+
+    @property
+    def locked_theta0_final(self) -> float:
+        """For a degenerate step (q2 held at 0 or π): the only reachable θ0_fin."""
+        return self.start.theta0 + self.k.f1(math.cos(self.q2_in)) * self.h
+
+    def structure(self) -> StructuralCheck:
+        """Refuse endpoint pairs no single step joins: θ1 fixed, or q2 changing sign."""
+        if abs(self.h) <= ROTATION_TOL:
+            return StructuralCheck(PlanStatus.NO_ARM_ROTATION, f"Δθ1 = {math.degrees(self.h):.3g}°")
+        if self.q2_in * self.q2_fin < 0.0:
+            return StructuralCheck(
+                PlanStatus.ELBOW_SIGN_CHANGE,
+                f"q2 goes from {math.degrees(self.q2_in):.6g}° to {math.degrees(self.q2_fin):.6g}°",
+            )
+        return StructuralCheck(PlanStatus.OK, "")
+
+    def path(self, b4: float, theta0_final: float) -> QuarticPath:
+        """The quartic u(w) with leading coefficient ``b4`` that ends at ``theta0_final``."""
+        u_fin = self.k.alpha0 * theta0_final + self.u_fin_rest
+        return QuarticPath.through(
+            self.k, self.start.theta1, self.goal.theta1, self.u_in, u_fin, self.v_in, self.v_fin, b4
+        )
+
+    def x_affine(self, omega: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(A, B, C) with x(ω) = A b4 + B θ0_fin + C at ω = w − w_in (method.md fact 1)."""
+        omega = np.asarray(omega, dtype=float)
+        base = np.asarray(self.path(0.0, 0.0).x(omega)[0], dtype=float)
+        a = np.asarray(self.path(1.0, 0.0).x(omega)[0], dtype=float) - base
+        b = np.asarray(self.path(0.0, 1.0).x(omega)[0], dtype=float) - base
+        return a, b, base
+
+    def certificate(self, b4: float, theta0_final: float) -> Certificate:
+        """The exact certificate of the step (b4, θ0_fin); exact x ≡ ±1 for the locked degenerate step."""
+        if self.is_locked(b4, theta0_final):
+            c = math.cos(self.q2_in)
+            return Certificate(c, c, self.start.theta1, self.start.theta1, True, True, 0.0)
+        return certify(self.path(b4, theta0_final))
+
+    def is_locked(self, b4: float, theta0_final: float) -> bool:
+        """True for the degenerate step q2 ≡ 0 or π: b4 = 0 and θ0_fin at the one value it reaches."""
+        return (
+            self.degenerate and abs(b4) <= 1e-12 and abs(theta0_final - self.locked_theta0_final) <= BOUND_TOL
+        )
+
+    def segment(self, b4: float, theta0_final: float, duration: float) -> Segment:
+        """The step as an evaluable segment (call only when the certificate is satisfied)."""
+        if self.is_locked(b4, theta0_final):
+            return LockedElbowSegment(self.k, self.start.theta0, self.start.theta1, self.h, self.q2_in, duration)
+        return QuarticSegment(
+            self.k, self.path(b4, theta0_final), self.sigma, duration, theta0_final, self.q2_in, self.q2_fin
+        )
+
+    def classify(self, b4: float, theta0_final: float) -> tuple[PlanStatus, str, Certificate]:
+        """Status of the step (b4, θ0_fin): OK, or why it cannot be flown, with its certificate."""
+        cert = self.certificate(b4, theta0_final)
+        if not cert.satisfied:
+            where = cert.w_at_max if abs(cert.x_max) >= abs(cert.x_min) else cert.w_at_min
+            return (
+                PlanStatus.RESTRICTION_VIOLATED,
+                f"x ranges over [{cert.x_min:.6g}, {cert.x_max:.6g}]; |x| exceeds 1 near "
+                f"θ1 = {math.degrees(where):.6g}°",
+                cert,
+            )
+        if not self.is_locked(b4, theta0_final) and (self.singular_start or self.singular_end):
+            which = "start" if self.singular_start else "goal"
+            return PlanStatus.SINGULAR_ENDPOINT, f"q2 is singular (0 or π) at the {which}", cert
+        return PlanStatus.OK, "", cert
+
+    def build(
+        self, b4: float, theta0_final: float, duration: float, samples: int, bounds: BaseRotationBounds
+    ) -> PlanResult:
+        """Plan the step (b4, θ0_fin) over ``duration`` and sample it at ``samples`` instants."""
+        status, detail, cert = self.classify(b4, theta0_final)
+        if status is not PlanStatus.OK:
+            return PlanResult(status, f"{status.message}: {detail}", bounds, certificate=cert)
+        segment = self.segment(b4, theta0_final, duration)
+        trajectory = Trajectory((segment,))
+        peak_torque, peak_rate = trajectory.peaks()
+        coefficients = (
+            (0.0, 0.0, 0.0, -self.v_in, self.u_in - (-self.v_in) * self.start.theta1)
+            if isinstance(segment, LockedElbowSegment)
+            else self.path(b4, theta0_final).absolute()
+        )
+        goal = JointConfig(theta0_final, self.goal.theta1, self.goal.theta2)
+        plan = Plan(
+            method=Method.SINGLE_STEP,
+            start=self.start,
+            goal=goal,
+            trajectory=trajectory,
+            samples=trajectory.sample(samples),
+            certificate=cert,
+            peak_torque=peak_torque,
+            peak_joint_rate=peak_rate,
+            b4=float(b4),
+            coefficients=tuple(float(c) for c in coefficients),
+        )
+        return PlanResult(PlanStatus.OK, PlanStatus.OK.message, bounds, plan=plan, certificate=cert)
+
+
+def plan_single_step(
+    system: System,
+    start: Configuration,
+    goal: Configuration,
+    *,
+    b4: float,
+    duration: float = 10.0,
+    samples: int = 201,
+) -> PlanResult:
+    """Plan one smooth step with the given ``b4`` to the goal's θ0 (the paper's mode).
+
+    Refuses (status, no plan) a Δθ0 outside the tight bounds before building anything, endpoints no
+    single step joins, and steps whose exact certificate shows |x(w)| > 1.
+    """
+    b4 = check_finite("b4", b4)
+    duration = check_duration(duration)
+    samples = check_samples(samples)
+    s, g = resolve_endpoints(system, start, goal)
+    bounds = base_rotation_bounds(system, s, g)
+    check = bounds.check(g.theta0 - s.theta0)
+    if not check.within:
+        return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds)
+    problem = SingleStepProblem(system, s, g)
+    structure = problem.structure()
+    if not structure.ok:
+        return PlanResult(structure.status, f"{structure.status.message} ({structure.detail})", bounds)
+    theta0_final = g.theta0
+    if problem.degenerate and abs(theta0_final - problem.locked_theta0_final) <= BOUND_TOL:
+        theta0_final = problem.locked_theta0_final
+    return problem.build(b4, theta0_final, duration, samples, bounds)
