@@ -1,0 +1,63 @@
+"""ffplan's numerical core: smooth motion planning for a planar free-floating space robot.
+
+The public names; everything here is SI units and radians. The core imports neither FastAPI nor
+pydantic nor matplotlib, and does no I/O.
+"""
+
+from solver.bounds import BaseRotationBounds, BoundCheck, Interval, base_rotation_bounds
+from solver.certificate import Certificate, certify
+from solver.errors import InputError
+from solver.feasibility import FeasibilityReport, SingleStepRange, Verdict, feasibility
+from solver.kinematics import (
+    Configuration,
+    EndEffectorConfig,
+    JointConfig,
+    forward_kinematics,
+    inverse_kinematics,
+    resolve_endpoints,
+)
+from solver.model import Body, Coefficients, System
+from solver.motion import Motion
+from solver.planner import PlanningProblem, plan
+from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
+from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
+from solver.single_step import SingleStepProblem, plan_single_step
+from solver.three_step import plan_three_step
+
+__all__ = [
+    "AttitudeWindow",
+    "BaseRotationBounds",
+    "Body",
+    "BoundCheck",
+    "Certificate",
+    "Coefficients",
+    "Configuration",
+    "EndEffectorConfig",
+    "FeasibilityReport",
+    "InputError",
+    "Interval",
+    "JointConfig",
+    "Limits",
+    "Method",
+    "Motion",
+    "Objective",
+    "Plan",
+    "PlanResult",
+    "PlanStatus",
+    "PlanningProblem",
+    "SingleStepProblem",
+    "SingleStepRange",
+    "SolverSettings",
+    "SolverStats",
+    "System",
+    "Verdict",
+    "base_rotation_bounds",
+    "certify",
+    "feasibility",
+    "forward_kinematics",
+    "inverse_kinematics",
+    "plan",
+    "plan_single_step",
+    "plan_three_step",
+    "resolve_endpoints",
+]

@@ -7,20 +7,31 @@ cos q2* = c* reaches every Δθ0 in the tight bounds exactly. Each step is a res
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from solver.bounds import BaseRotationBounds, base_rotation_bounds
 from solver.certificate import Certificate
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
+from solver.problem import AttitudeWindow, Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory
 from solver.single_step import ROTATION_TOL, check_duration, check_samples, exact_cos_range
 
-__all__ = ["ThreeStepManoeuvre", "plan_three_step", "q2_star_candidates", "split_durations"]
+__all__ = [
+    "ThreeStepManoeuvre",
+    "best_three_step",
+    "plan_three_step",
+    "plan_three_step_optimised",
+    "q2_star_candidates",
+    "split_durations",
+]
 
 #: Steps whose q2 or θ1 change is below this [rad] are left out.
 STEP_TOL = 1e-12
@@ -42,6 +53,15 @@ def q2_star_candidates(start: JointConfig, goal: JointConfig, c_star: float) -> 
     mag = math.acos(c_star)
     cands = [mag] if mag == 0.0 else [mag, -mag]
     return sorted(cands, key=lambda q: (abs(q - q2_in) + abs(q2_fin - q), -q * (q2_in + q2_fin)))
+
+
+@dataclass(frozen=True)
+class StepStats:
+    """A step's peaks at unit duration: |τ1|, |τ2| [N m], |q̇1|, |q̇2| [rad/s], and ∫(τ1² + τ2²) dt."""
+
+    tau: tuple[float, float]
+    rate: tuple[float, float]
+    energy: float
 
 
 class ThreeStepManoeuvre:
@@ -68,14 +88,38 @@ class ThreeStepManoeuvre:
         if not steps:  # start and goal coincide: hold still
             steps.append(ElbowSegment(k, theta0, start.theta1, q2_in, q2_in, 1.0))
         self.unit_steps = tuple(steps)
+        self.stats = tuple(_unit_stats(seg) for seg in self.unit_steps)
 
-    def unit_peaks(self, torque_ref: tuple[float, float] = (1.0, 1.0)) -> list[float]:
-        """Peak of max(|τ1|/ref1, |τ2|/ref2) of each step at unit duration."""
-        out = []
-        for seg in self.unit_steps:
-            m = seg.evaluate(np.linspace(0.0, 1.0, PEAK_GRID))
-            out.append(float(max(np.max(np.abs(m.tau1)) / torque_ref[0], np.max(np.abs(m.tau2)) / torque_ref[1])))
-        return out
+    def durations(self, objective: Objective, total: float, limits: Limits) -> list[float]:
+        """Step durations for ``objective``: for torque objectives they sum to ``total`` (peak: T_i ∝ √P_i;
+        ∫τ²: T_i ∝ E_i^¼); for ``min_time`` each step takes its own shortest time under the limits."""
+        if objective is Objective.MIN_TIME:
+            assert limits.torque is not None
+            out = []
+            for st in self.stats:
+                t = max(math.sqrt(st.tau[j] / limits.torque[j]) for j in range(2))
+                if limits.joint_rate is not None:
+                    t = max(t, *(st.rate[j] / limits.joint_rate[j] for j in range(2)))
+                out.append(t)
+            if sum(out) <= 0.0:
+                return [total / len(out)] * len(out)
+            return [max(t, 1e-9 * total) for t in out]
+        if objective is Objective.MIN_TORQUE_SQUARED:
+            return split_durations([st.energy**0.5 for st in self.stats], total)
+        ref = limits.torque if limits.torque is not None else (1.0, 1.0)
+        return split_durations([max(st.tau[0] / ref[0], st.tau[1] / ref[1]) for st in self.stats], total)
+
+    def cost(self, objective: Objective, durations: Sequence[float], limits: Limits) -> float:
+        """The objective's value for the given step durations."""
+        if objective is Objective.MIN_TIME:
+            return float(sum(durations))
+        if objective is Objective.MIN_TORQUE_SQUARED:
+            return float(sum(st.energy / d**3 for st, d in zip(self.stats, durations, strict=True) if d > 0))
+        ref = limits.torque if limits.torque is not None else (1.0, 1.0)
+        return float(
+            max(max(st.tau[0] / ref[0], st.tau[1] / ref[1]) / d**2
+                for st, d in zip(self.stats, durations, strict=True) if d > 0)
+        )  # fmt: skip
 
     def trajectory(self, durations: Sequence[float]) -> Trajectory:
         """The steps with the given durations [s]."""
@@ -91,10 +135,22 @@ class ThreeStepManoeuvre:
         return Certificate(lo, hi, w_lo, w_hi, True, True, 1.0 - max(abs(lo), abs(hi)))
 
 
-def split_durations(unit_peaks: Sequence[float], total: float) -> list[float]:
-    """Durations summing to ``total`` that minimise the largest step peak (peaks scale as 1/T²):
-    T_i ∝ √P_i. Steps without torque share nothing unless all are torque-free (then equal shares)."""
-    roots = [math.sqrt(max(p, 0.0)) for p in unit_peaks]
+def _unit_stats(seg: Segment) -> StepStats:
+    m = seg.evaluate(np.linspace(0.0, 1.0, PEAK_GRID))
+    energy = float(np.trapezoid(m.tau1**2 + m.tau2**2, m.t))
+    return StepStats(
+        (float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2)))),
+        (float(np.max(np.abs(m.d_q1))), float(np.max(np.abs(m.d_q2)))),
+        energy,
+    )
+
+
+def split_durations(weights: Sequence[float], total: float) -> list[float]:
+    """Durations summing to ``total`` with T_i ∝ √weight_i (equal shares if every weight is 0).
+
+    With weight = the step's unit-duration peak, this minimises the largest peak (peaks scale as 1/T²);
+    with weight = √(unit-duration ∫τ²), it minimises Σ E_i / T_i³."""
+    roots = [math.sqrt(max(p, 0.0)) for p in weights]
     s = sum(roots)
     if s <= 0.0:
         return [total / len(roots)] * len(roots)
@@ -102,8 +158,6 @@ def split_durations(unit_peaks: Sequence[float], total: float) -> list[float]:
 
 
 def _with_duration(seg: Segment, duration: float) -> Segment:
-    import dataclasses
-
     return dataclasses.replace(seg, duration=duration)  # type: ignore[type-var]
 
 
@@ -113,10 +167,11 @@ def best_three_step(
     goal: JointConfig,
     bounds: BaseRotationBounds,
     duration: float,
-    cost: Callable[[ThreeStepManoeuvre, list[float]], float] | None = None,
-    torque_ref: tuple[float, float] = (1.0, 1.0),
-) -> tuple[ThreeStepManoeuvre, list[float]]:
-    """The q2* candidate and time split of least cost (default: the largest normalised peak torque)."""
+    objective: Objective = Objective.MIN_PEAK_TORQUE,
+    limits: Limits | None = None,
+) -> tuple[ThreeStepManoeuvre, list[float], float]:
+    """The q2* sign and time split of least cost for the goal's θ0: (manoeuvre, durations, cost)."""
+    limits = limits or Limits()
     if abs(bounds.delta_theta1) <= ROTATION_TOL:
         cands = [start.q2]
     else:
@@ -124,17 +179,12 @@ def best_three_step(
     best: tuple[float, ThreeStepManoeuvre, list[float]] | None = None
     for q2_star in cands:
         man = ThreeStepManoeuvre(system, start, goal, q2_star)
-        peaks = man.unit_peaks(torque_ref)
-        durations = split_durations(peaks, duration)
-        value = (
-            cost(man, durations)
-            if cost is not None
-            else max(p / d**2 for p, d in zip(peaks, durations, strict=True) if d > 0)
-        )
+        durations = man.durations(objective, duration, limits)
+        value = man.cost(objective, durations, limits)
         if best is None or value < best[0]:
             best = (value, man, durations)
     assert best is not None
-    return best[1], best[2]
+    return best[1], best[2], best[0]
 
 
 def plan_three_step(
@@ -154,7 +204,46 @@ def plan_three_step(
     check = bounds.check(g.theta0 - s.theta0)
     if not check.within:
         return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds)
-    man, durations = best_three_step(system, s, g, bounds, duration)
+    man, durations, _ = best_three_step(system, s, g, bounds, duration)
+    return build_three_step(man, durations, samples, bounds)
+
+
+def plan_three_step_optimised(
+    system: System,
+    start: JointConfig,
+    goal: JointConfig,
+    bounds: BaseRotationBounds,
+    *,
+    window: AttitudeWindow | None,
+    objective: Objective,
+    limits: Limits,
+    duration: float,
+    samples: int,
+) -> PlanResult:
+    """The three-step manoeuvre for resolved endpoints within the tight bounds, q2* and the split chosen
+    by ``objective``. With a θ0_fin window, θ0_fin is chosen in it (bounded scalar minimisation)."""
+    if window is None or abs(bounds.delta_theta1) <= ROTATION_TOL:
+        target = goal.theta0 if window is None else start.theta0 + bounds.tight.lo
+        g = JointConfig(target, goal.theta1, goal.theta2)
+        man, durations, _ = best_three_step(system, start, g, bounds, duration, objective, limits)
+        return build_three_step(man, durations, samples, bounds)
+    lo = max(window.lo, start.theta0 + bounds.tight.lo)
+    hi = min(window.hi, start.theta0 + bounds.tight.hi)
+
+    def cost(theta: float) -> float:
+        g = JointConfig(theta, goal.theta1, goal.theta2)
+        return best_three_step(system, start, g, bounds, duration, objective, limits)[2]
+
+    if hi - lo <= 1e-9:
+        theta = 0.5 * (lo + hi)
+    else:
+        res = minimize_scalar(cost, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6, "maxiter": 60})
+        theta = float(res.x)
+        for edge in (lo, hi):  # the optimum may sit on the window's edge
+            if cost(edge) < cost(theta):
+                theta = edge
+    g = JointConfig(theta, goal.theta1, goal.theta2)
+    man, durations, _ = best_three_step(system, start, g, bounds, duration, objective, limits)
     return build_three_step(man, durations, samples, bounds)
 
 

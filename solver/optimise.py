@@ -1,0 +1,269 @@
+"""The optimiser: b4 (and θ0_fin when free) chosen by CasADi/IPOPT for one of the objectives.
+
+Each NLP is built once per structure (objective, which limits are present, grid sizes) with the
+system's α values, the boundary values and the limits as parameters, cached, and re-solved per
+request from the feasibility map's interior point. The torques are those of the core
+(:mod:`solver.dynamics`, :mod:`solver.polynomial`) applied to CasADi expressions. After every solve the
+exact certificate is run; a solution that fails it is not a success.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from solver.bounds import Interval
+from solver.certificate import Certificate
+from solver.dynamics import base_acceleration, base_rate, joint_torques
+from solver.model import Coefficients
+from solver.polynomial import QuarticPath, quintic
+from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
+from solver.result import PlanStatus, SolverStats
+from solver.single_step import SingleStepProblem
+
+__all__ = ["OptimiseOutcome", "optimise_single_step", "solver_builds"]
+
+#: Limits are enforced on the grid this much inside, so that the dense check after the solve passes.
+LIMIT_SAFETY = 1e-3
+
+_N_PARAMS = 23
+
+
+@dataclass(frozen=True)
+class OptimiseOutcome:
+    """Result of one optimisation: status, the chosen (b4, θ0_fin), the duration [s] (the shortest one
+    for ``min_time``), the exact certificate and the solver statistics."""
+
+    status: PlanStatus
+    detail: str
+    b4: float
+    theta0_final: float
+    duration: float
+    certificate: Certificate | None
+    stats: SolverStats
+
+
+@dataclass(frozen=True)
+class _Structure:
+    objective: Objective
+    torque_limits: bool
+    rate_limits: bool
+    grid: int
+    time_grid: int
+
+
+class _Nlp:
+    """One cached IPOPT solver and its helper function; a lock serialises its use across threads."""
+
+    def __init__(self, key: _Structure, settings: SolverSettings) -> None:
+        self.key = key
+        self.lock = threading.Lock()
+        z = ca.SX.sym("z", 3)  # (b4 / b4_scale, θ0_fin, epigraph value P)
+        p = ca.SX.sym("p", _N_PARAMS)
+        torques, rates, xs, cost_sq = _profiles(z, p, key.grid, key.time_grid)
+        tau1, tau2 = torques
+        rate1, rate2 = rates
+        tref1, tref2, rref1, rref2, tlim1, tlim2, rlim1, rlim2 = (p[15 + i] for i in range(8))
+        upper = p[14]
+        g: list[Any] = [xs - upper, -xs - upper]  # <= 0
+        obj: Any
+        if key.objective is Objective.MIN_TORQUE_SQUARED:
+            obj = cost_sq
+        else:
+            obj = z[2]
+            if key.objective is Objective.MIN_TIME:
+                g += [tau1 / tlim1 - z[2], -tau1 / tlim1 - z[2], tau2 / tlim2 - z[2], -tau2 / tlim2 - z[2]]
+                if key.rate_limits:
+                    g += [(rate1 / rlim1) ** 2 - z[2], (rate2 / rlim2) ** 2 - z[2]]
+            else:
+                g += [tau1 / tref1 - z[2], -tau1 / tref1 - z[2], tau2 / tref2 - z[2], -tau2 / tref2 - z[2]]
+        if key.objective is not Objective.MIN_TIME:
+            if key.torque_limits:
+                g += [ca.fabs(tau1) / tlim1 - 1.0, ca.fabs(tau2) / tlim2 - 1.0]
+            if key.rate_limits:
+                g += [ca.fabs(rate1) / rlim1 - 1.0, ca.fabs(rate2) / rlim2 - 1.0]
+        gg = ca.vertcat(*g)
+        self.n_g = int(gg.shape[0])
+        self.solver = ca.nlpsol(
+            f"ffplan_{key.objective.value}", "ipopt", {"x": z, "p": p, "f": obj, "g": gg}, settings.ipopt_options()
+        )
+        self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
+
+
+def _profiles(z: Any, p: Any, grid: int, time_grid: int) -> tuple[Any, Any, Any, Any]:
+    """Symbolic torques and joint rates on the time grid, x on the constraint grid, and ∫(τ1² + τ2²) dt."""
+    k = Coefficients(p[0], p[1], p[2], p[3], 0.0, 0.0, 0.0, 0.0, 0.0)
+    w_in, h, u_in, v_in, v_fin, u_fin_rest, sigma, b4_scale, duration = (p[4 + i] for i in range(9))
+    b4 = z[0] * b4_scale
+    u_fin = k.alpha0 * z[1] + u_fin_rest
+    path = QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, b4)  # type: ignore[arg-type]
+    tau = np.linspace(0.0, 1.0, time_grid)
+    s, ds, dds = quintic(tau)
+    omega = h * ca.DM(s)
+    d_omega = h * ca.DM(ds) / duration
+    dd_omega = h * ca.DM(dds) / duration**2
+    x, dx, ddx = path.x(omega)
+    s2 = sigma * ca.sqrt(ca.fmax(1.0 - x * x, 1e-12))
+    dq2_dw = -dx / s2
+    ddq2_dw = -(ddx + x * dq2_dw * dq2_dw) / s2
+    d_q2 = dq2_dw * d_omega
+    dd_q2 = ddq2_dw * d_omega * d_omega + dq2_dw * dd_omega
+    dd_theta0 = base_acceleration(k, x, s2, d_omega, dd_omega, d_q2, dd_q2)
+    tau1, tau2 = joint_torques(k, x, s2, dd_theta0, d_omega, dd_omega, dd_omega + dd_q2)
+    d_q1 = d_omega - base_rate(k, x, d_omega, d_q2)
+    cost_sq = duration * ca.dot(ca.DM(_simpson(time_grid)), tau1 * tau1 + tau2 * tau2)
+    interior = np.concatenate((np.arange(1, grid + 1) / (grid + 1), s[1:-1]))
+    xs = path.x(h * ca.DM(interior))[0]
+    return (tau1, tau2), (d_q1, d_q2), xs, cost_sq
+
+
+def _simpson(n: int) -> np.ndarray[Any, np.dtype[np.float64]]:
+    """Composite Simpson weights on n (odd) uniform points of [0, 1]; trapezoid if n is even."""
+    w = np.ones(n)
+    if n % 2 == 1 and n >= 3:
+        w[1:-1:2], w[2:-1:2] = 4.0, 2.0
+        return w / (3.0 * (n - 1))
+    w[0] = w[-1] = 0.5
+    return w / (n - 1)
+
+
+_builds = 0
+
+
+def solver_builds() -> int:
+    """How many NLPs have been built in this process (for tests: a solver is never built per request)."""
+    return _builds
+
+
+@lru_cache(maxsize=64)
+def _nlp(key: _Structure, settings: SolverSettings) -> _Nlp:
+    global _builds
+    _builds += 1
+    return _Nlp(key, settings)
+
+
+_OK = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+_LIMIT = {"Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"}
+
+
+def optimise_single_step(
+    problem: SingleStepProblem,
+    *,
+    objective: Objective,
+    window: AttitudeWindow | None,
+    theta_range: Interval | None,
+    start_point: tuple[float, float],
+    limits: Limits,
+    duration: float,
+    fixed_b4: float | None,
+    settings: SolverSettings,
+) -> OptimiseOutcome:
+    """Choose (b4, θ0_fin) for ``objective``; θ0_fin is fixed at the goal's unless ``window`` frees it
+    (within ``theta_range``, the LP's reachable range), and b4 is fixed when ``fixed_b4`` is given."""
+    key = _Structure(
+        objective=Objective.MIN_PEAK_TORQUE if objective is Objective.FIXED_B4 else objective,
+        torque_limits=limits.torque is not None,
+        rate_limits=limits.joint_rate is not None,
+        grid=settings.grid,
+        time_grid=settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1,
+    )
+    nlp = _nlp(key, settings)
+    k = problem.k
+    omega = problem.h * np.linspace(0.0, 1.0, 21)[1:-1]
+    a_aff, _, _ = problem.x_affine(omega)
+    b4_scale = 1.0 / (float(np.max(np.abs(a_aff))) or 1.0)
+    ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
+    margin = min(settings.margin, 0.5 * (1.0 - ends))
+    tref = limits.torque if limits.torque is not None else (1.0, 1.0)
+    rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
+    safe = 1.0 - LIMIT_SAFETY
+    tlim_eff = (tref[0] * safe, tref[1] * safe)
+    rlim_eff = (rlim[0] * safe, rlim[1] * safe)
+    params = [
+        k.alpha0, k.alpha1, k.alpha2, k.alpha3,
+        problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
+        float(problem.sigma), b4_scale, duration,
+        0.0, 1.0 - margin,
+        tref[0], tref[1], rlim[0], rlim[1], tlim_eff[0], tlim_eff[1], rlim_eff[0], rlim_eff[1],
+    ]  # fmt: skip
+    if window is None:
+        t_lo = t_hi = problem.goal.theta0
+    else:
+        lo = theta_range.lo if theta_range is not None else window.lo
+        hi = theta_range.hi if theta_range is not None else window.hi
+        t_lo, t_hi = max(window.lo, lo), min(window.hi, hi)
+    if fixed_b4 is not None:
+        z_lo, z_hi = fixed_b4 / b4_scale, fixed_b4 / b4_scale
+    else:
+        z_lo, z_hi = -ca.inf, ca.inf
+    z0 = [start_point[0] / b4_scale if fixed_b4 is None else fixed_b4 / b4_scale,
+          min(max(start_point[1], t_lo), t_hi), 0.0]  # fmt: skip
+    with nlp.lock:
+        tau0, rate0 = nlp.profile(z0, params)
+        z0[2] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
+        began = time.perf_counter()
+        sol = nlp.solver(x0=z0, p=params, lbx=[z_lo, t_lo, 0.0], ubx=[z_hi, t_hi, ca.inf], ubg=0.0)
+        elapsed = time.perf_counter() - began
+        stats = nlp.solver.stats()
+    status_name = str(stats.get("return_status", "unknown"))
+    solver_stats = SolverStats("ipopt", status_name, int(stats.get("iter_count", 0)), elapsed)
+    z = np.asarray(sol["x"], dtype=float).ravel()
+    b4, theta0_final = float(z[0] * b4_scale), float(z[1])
+    if status_name in _LIMIT:
+        return OptimiseOutcome(PlanStatus.SOLVER_TIMEOUT, f"IPOPT stopped: {status_name}", b4, theta0_final,
+                               duration, None, solver_stats)
+    if status_name not in _OK or not np.all(np.isfinite(z)):
+        infeasible = status_name == "Infeasible_Problem_Detected"
+        status = PlanStatus.SOLVER_FAILED
+        if infeasible:
+            status = PlanStatus.LIMITS_INFEASIBLE if (limits.torque or limits.joint_rate) else (
+                PlanStatus.NO_SINGLE_STEP_SOLUTION)
+        return OptimiseOutcome(status, f"IPOPT: {status_name}", b4, theta0_final, duration, None, solver_stats)
+    cert = problem.certificate(b4, theta0_final)
+    if not cert.satisfied:
+        return OptimiseOutcome(PlanStatus.SOLVER_FAILED,
+                               f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])",
+                               b4, theta0_final, duration, cert, solver_stats)
+    final_duration = duration
+    if objective is Objective.MIN_TIME:
+        final_duration = _shortest_duration(problem, b4, theta0_final, duration, limits)
+    return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, solver_stats)
+
+
+def _epigraph_start(
+    objective: Objective,
+    tau: np.ndarray[Any, np.dtype[np.float64]],
+    rate: np.ndarray[Any, np.dtype[np.float64]],
+    tref: tuple[float, float],
+    rlim: tuple[float, float],
+    rate_limits: bool,
+) -> float:
+    n = tau.shape[0] // 2
+    peak = max(float(np.max(np.abs(tau[:n]))) / tref[0], float(np.max(np.abs(tau[n:]))) / tref[1])
+    if objective is Objective.MIN_TIME and rate_limits:
+        peak = max(peak, (float(np.max(np.abs(rate[:n]))) / rlim[0]) ** 2,
+                   (float(np.max(np.abs(rate[n:]))) / rlim[1]) ** 2)  # fmt: skip
+    return peak * 1.01 + 1e-9
+
+
+def _shortest_duration(
+    problem: SingleStepProblem, b4: float, theta0_final: float, duration: float, limits: Limits
+) -> float:
+    """The exact shortest duration of the path (b4, θ0_fin) under the limits (method.md fact 5):
+    torques scale as 1/T², rates as 1/T, so T = T0·max(√(peak τ/τmax), peak q̇/q̇max) at T0."""
+    from solver.segments import Trajectory
+
+    peaks_tau, peaks_rate = Trajectory((problem.segment(b4, theta0_final, duration),)).peaks()
+    factor = 0.0
+    if limits.torque is not None:
+        factor = max(factor, *(math.sqrt(peaks_tau[i] / limits.torque[i]) for i in range(2)))
+    if limits.joint_rate is not None:
+        factor = max(factor, *(peaks_rate[i] / limits.joint_rate[i] for i in range(2)))
+    return duration * factor if factor > 0.0 else duration

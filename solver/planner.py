@@ -1,0 +1,213 @@
+"""The one entry point: a planning problem object and the one-call :func:`plan`.
+
+Flow: validate → kinematics (end-effector form → joint form) → bounds prefilter (refuse outside the
+tight bounds before any solver) → feasibility map (LP) → optimiser (IPOPT, cached NLP) → exact
+certificate → sampled trajectory → result with status. ``auto`` falls back to the three-step manoeuvre
+when no single smooth step exists but the request is within the tight bounds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
+from solver.errors import InputError
+from solver.feasibility import single_step_range
+from solver.kinematics import Configuration, JointConfig, resolve_endpoints
+from solver.model import System
+from solver.optimise import optimise_single_step
+from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
+from solver.result import Method, PlanResult, PlanStatus
+from solver.single_step import SingleStepProblem, check_duration, check_finite, check_samples
+from solver.three_step import plan_three_step_optimised
+
+__all__ = ["PlanningProblem", "plan"]
+
+
+@dataclass(frozen=True)
+class PlanningProblem:
+    """A planning request (SI units, radians). :meth:`validate` checks it; :meth:`solve` plans it.
+
+    ``goal_attitude`` None asks for the goal's θ0 exactly; an :class:`AttitudeWindow` leaves θ0_fin free
+    within it (the goal's θ0 is then ignored). ``b4`` is needed by, and only used with,
+    ``Objective.FIXED_B4``. ``duration`` is the manoeuvre time [s] (for ``min_time``: ignored, the
+    result says the shortest). ``samples`` instants are returned.
+    """
+
+    start: Configuration
+    goal: Configuration
+    system: System = field(default_factory=System.table1)
+    duration: float = 10.0
+    objective: Objective = Objective.MIN_PEAK_TORQUE
+    b4: float | None = None
+    method: Method = Method.AUTO
+    limits: Limits = field(default_factory=Limits)
+    goal_attitude: AttitudeWindow | None = None
+    samples: int = 201
+    settings: SolverSettings = field(default_factory=SolverSettings)
+
+    def validate(self) -> None:
+        """Raise :class:`InputError` for requests that make no sense, before anything is solved."""
+        if not isinstance(self.system, System):
+            raise InputError("system", self.system, "must be a System")
+        if not isinstance(self.objective, Objective):
+            raise InputError("objective", self.objective, f"must be one of {[o.value for o in Objective]}")
+        if not isinstance(self.method, Method):
+            raise InputError("method", self.method, f"must be one of {[m.value for m in Method]}")
+        check_duration(self.duration)
+        check_samples(self.samples)
+        if self.objective is Objective.FIXED_B4:
+            if self.b4 is None:
+                raise InputError("b4", None, "objective fixed_b4 needs a value for b4")
+            check_finite("b4", self.b4)
+        elif self.b4 is not None:
+            raise InputError("b4", self.b4, "b4 is only used with objective fixed_b4; leave it empty")
+        if self.objective is Objective.MIN_TIME and self.limits.torque is None:
+            raise InputError("limits.torque", None, "objective min_time needs torque limits")
+
+    def solve(self) -> PlanResult:
+        """Plan the request; see the module docstring for the flow."""
+        self.validate()
+        start, goal = resolve_endpoints(self.system, self.start, self.goal)
+        bounds = base_rotation_bounds(self.system, start, goal)
+        refusal = self._prefilter(start, goal, bounds)
+        if refusal is not None:
+            return refusal
+        if self.method is not Method.THREE_STEP:
+            single = self._single_step(start, goal, bounds)
+            if single.success or self.method is Method.SINGLE_STEP:
+                return single
+            if single.status is PlanStatus.SOLVER_TIMEOUT:
+                return single
+        three = plan_three_step_optimised(
+            self.system,
+            start,
+            goal,
+            bounds,
+            window=self.goal_attitude,
+            objective=self.objective,
+            limits=self.limits,
+            duration=self.duration,
+            samples=self.samples,
+        )
+        return self._check_limits(three)
+
+    def _prefilter(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult | None:
+        if self.goal_attitude is None:
+            check = bounds.check(goal.theta0 - start.theta0)
+            if check.within:
+                return None
+            return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds)
+        reach = Interval(start.theta0 + bounds.tight.lo, start.theta0 + bounds.tight.hi)
+        w = self.goal_attitude
+        if w.lo <= reach.hi + BOUND_TOL and w.hi >= reach.lo - BOUND_TOL:
+            return None
+        d = math.degrees
+        return PlanResult(
+            PlanStatus.OUTSIDE_BOUNDS,
+            f"the θ0_fin window [{d(w.lo):.6g}°, {d(w.hi):.6g}°] lies "
+            f"{d(w.lo - reach.hi) if w.lo > reach.hi else d(reach.lo - w.hi):.6g}° beyond the reachable "
+            f"attitudes [{d(reach.lo):.6g}°, {d(reach.hi):.6g}°] (tight bounds)",
+            bounds,
+        )
+
+    def _single_step(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
+        problem = SingleStepProblem(self.system, start, goal)
+        structure = problem.structure()
+        if not structure.ok:
+            return PlanResult(structure.status, f"{structure.status.message} ({structure.detail})", bounds)
+        if self.objective is Objective.FIXED_B4 and self.goal_attitude is None:
+            assert self.b4 is not None
+            theta0_final = goal.theta0
+            if problem.degenerate and abs(theta0_final - problem.locked_theta0_final) <= BOUND_TOL:
+                theta0_final = problem.locked_theta0_final
+            result = problem.build(self.b4, theta0_final, self.duration, self.samples, bounds)
+            return self._check_limits(result)
+        feas = single_step_range(self.system, start, goal, self.goal_attitude, self.settings)
+        if not feas.feasible or feas.centre is None:
+            status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
+            if status is PlanStatus.OUTSIDE_BOUNDS:
+                status = PlanStatus.NO_SINGLE_STEP_SOLUTION
+            return PlanResult(status, f"{status.message}: {feas.detail}", bounds)
+        if problem.degenerate:
+            b4, theta0_final = feas.centre
+            result = problem.build(b4, theta0_final, self.duration, self.samples, bounds)
+            return self._check_limits(result)
+        outcome = optimise_single_step(
+            problem,
+            objective=self.objective,
+            window=self.goal_attitude,
+            theta_range=feas.theta0_final_range,
+            start_point=feas.centre,
+            limits=self.limits,
+            duration=self.duration,
+            fixed_b4=self.b4,
+            settings=self.settings,
+        )
+        if outcome.status is not PlanStatus.OK:
+            return PlanResult(outcome.status, f"{outcome.status.message}: {outcome.detail}", bounds,
+                              certificate=outcome.certificate, solver=outcome.stats)
+        result = problem.build(outcome.b4, outcome.theta0_final, outcome.duration, self.samples, bounds)
+        result = PlanResult(result.status, result.message, bounds, result.plan, result.certificate, outcome.stats)
+        return self._check_limits(result)
+
+    def _check_limits(self, result: PlanResult) -> PlanResult:
+        """Turn a plan that breaks the given limits into :attr:`PlanStatus.LIMITS_INFEASIBLE`."""
+        if not result.success or result.plan is None:
+            return result
+        broken = self.limits_broken(result.plan.peak_torque, result.plan.peak_joint_rate)
+        if not broken:
+            return result
+        return PlanResult(PlanStatus.LIMITS_INFEASIBLE, f"{PlanStatus.LIMITS_INFEASIBLE.message}: {broken}",
+                          result.bounds, None, result.certificate, result.solver)
+
+    def limits_broken(self, peak_torque: tuple[float, float], peak_rate: tuple[float, float]) -> str:
+        """A description of the limits the peaks break (relative tolerance 1e-6), or ''."""
+        out = []
+        if self.limits.torque is not None:
+            for i in range(2):
+                if peak_torque[i] > self.limits.torque[i] * (1.0 + 1e-6):
+                    out.append(f"peak |τ{i + 1}| = {peak_torque[i]:.6g} N m > {self.limits.torque[i]:.6g} N m")
+        if self.limits.joint_rate is not None:
+            for i in range(2):
+                if peak_rate[i] > self.limits.joint_rate[i] * (1.0 + 1e-6):
+                    out.append(
+                        f"peak |q̇{i + 1}| = {peak_rate[i]:.6g} rad/s > {self.limits.joint_rate[i]:.6g} rad/s"
+                    )
+        return "; ".join(out)
+
+
+def plan(
+    start: Configuration,
+    goal: Configuration,
+    *,
+    system: System | None = None,
+    duration: float = 10.0,
+    objective: Objective = Objective.MIN_PEAK_TORQUE,
+    b4: float | None = None,
+    method: Method = Method.AUTO,
+    limits: Limits | None = None,
+    goal_attitude: AttitudeWindow | None = None,
+    samples: int = 201,
+    settings: SolverSettings | None = None,
+) -> PlanResult:
+    """Plan a manoeuvre from ``start`` to ``goal``; see :class:`PlanningProblem` for the arguments.
+
+    Returns a :class:`~solver.result.PlanResult` with an explicit status; raises
+    :class:`~solver.errors.InputError` only for invalid input.
+    """
+    return PlanningProblem(
+        start=start,
+        goal=goal,
+        system=system if system is not None else System.table1(),
+        duration=duration,
+        objective=objective,
+        b4=b4,
+        method=method,
+        limits=limits if limits is not None else Limits(),
+        goal_attitude=goal_attitude,
+        samples=samples,
+        settings=settings if settings is not None else SolverSettings(),
+    ).solve()
+
