@@ -9,13 +9,14 @@ Kinetic energy: T = ½(α0 θ̇0² + α1 θ̇1² + α2 θ̇2² + 2 α3 cos q2 θ
 
 from __future__ import annotations
 
-from typing import Any, TypeVar
+from typing import Any
 
 from solver.model import Coefficients
 
 __all__ = ["base_acceleration", "base_rate", "joint_torques", "momentum"]
 
-N = TypeVar("N", bound=Any)
+#: A number, a numpy array or a CasADi expression.
+N = Any
 
 
 def base_rate(k: Coefficients, c2: N, d_theta1: N, d_q2: N) -> N:
@@ -28,12 +29,15 @@ def base_rate(k: Coefficients, c2: N, d_theta1: N, d_q2: N) -> N:
 
 def base_acceleration(k: Coefficients, c2: N, s2: N, d_theta1: N, dd_theta1: N, d_q2: N, dd_q2: N) -> N:
     """θ̈0, the time derivative of :func:`base_rate` (using d(cos q2)/dt = −sin q2 q̇2)."""
-    out: N = -(
-        (k.alpha1 + k.alpha2 + 2.0 * k.alpha3 * c2) * dd_theta1
-        - 2.0 * k.alpha3 * s2 * d_q2 * d_theta1
-        + (k.alpha2 + k.alpha3 * c2) * dd_q2
-        - k.alpha3 * s2 * d_q2 * d_q2
-    ) / k.alpha0
+    out: N = (
+        -(
+            (k.alpha1 + k.alpha2 + 2.0 * k.alpha3 * c2) * dd_theta1
+            - 2.0 * k.alpha3 * s2 * d_q2 * d_theta1
+            + (k.alpha2 + k.alpha3 * c2) * dd_q2
+            - k.alpha3 * s2 * d_q2 * d_q2
+        )
+        / k.alpha0
+    )
     return out
 
 

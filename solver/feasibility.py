@@ -12,7 +12,6 @@ import math
 import threading
 from dataclasses import dataclass
 from enum import Enum
-from functools import lru_cache
 
 import cvxpy as cp
 import numpy as np
@@ -88,7 +87,12 @@ class PolygonMap:
             x = cp.multiply(self.a, beta[i]) + cp.multiply(self.b, theta[i])
             pad = cp.multiply(self.norm, radius[0]) if i == 2 else 0.0
             r = radius[0] if i == 2 else 0.0
-            cons += [x + pad <= self.upper, x - pad >= self.lower, theta[i] + r <= self.t_hi, theta[i] - r >= self.t_lo]
+            cons += [
+                x + pad <= self.upper,
+                x - pad >= self.lower,
+                theta[i] + r <= self.t_hi,
+                theta[i] - r >= self.t_lo,
+            ]
         for i in range(3, 6):  # blocks 3, 4: min / max b4 at θ_fix; block 5: centre of that interval
             x = cp.multiply(self.a, beta[i])
             pad = cp.multiply(self.abs_a, radius[1]) if i == 5 else 0.0
@@ -223,7 +227,11 @@ def single_step_range(
                 Interval(locked, locked),
             )
         return SingleStepRange(
-            True, PlanStatus.OK, "", Interval(locked, locked), Interval(0.0, 0.0) if window is None else None,
+            True,
+            PlanStatus.OK,
+            "",
+            Interval(locked, locked),
+            Interval(0.0, 0.0) if window is None else None,
             (0.0, locked),
         )
     if problem.singular_start or problem.singular_end:
@@ -232,11 +240,15 @@ def single_step_range(
     pm = polygon_map(settings.grid)
     pm.load(problem, settings.margin, window if window is not None else AttitudeWindow.free())
     if window is None and pm.solve(fixed=True) is LPStatus.OPTIMAL:
-        return SingleStepRange(True, PlanStatus.OK, "", pm.theta_range(), pm.b4_range(), pm.centre(fixed=True))
+        return SingleStepRange(
+            True, PlanStatus.OK, "", pm.theta_range(), pm.b4_range(), pm.centre(fixed=True)
+        )
     status = pm.solve(fixed=False)
     if status is not LPStatus.OPTIMAL:
         if status is LPStatus.EMPTY:
-            return SingleStepRange(False, PlanStatus.NO_SINGLE_STEP_SOLUTION, "the polygon of single steps is empty")
+            return SingleStepRange(
+                False, PlanStatus.NO_SINGLE_STEP_SOLUTION, "the polygon of single steps is empty"
+            )
         return SingleStepRange(False, PlanStatus.SOLVER_FAILED, "the feasibility LP failed")
     t_range = pm.theta_range()
     if window is not None:
@@ -311,14 +323,21 @@ def feasibility(
             check.describe()
             if check is not None
             else "the θ0_fin window does not meet the reachable attitudes "
-            f"[{math.degrees(s.theta0 + bounds.tight.lo):.6g}°, {math.degrees(s.theta0 + bounds.tight.hi):.6g}°]"
+            f"[{math.degrees(s.theta0 + bounds.tight.lo):.6g}°, "
+            f"{math.degrees(s.theta0 + bounds.tight.hi):.6g}°]"
         )
         single = SingleStepRange(False, PlanStatus.OUTSIDE_BOUNDS, reason)
-        return FeasibilityReport(s, g, goal_attitude, d_theta0, bounds, False, check, single, False,
-                                 Verdict.INFEASIBLE, reason)
+        return FeasibilityReport(
+            s, g, goal_attitude, d_theta0, bounds, False, check, single, False, Verdict.INFEASIBLE, reason
+        )
     single = single_step_range(system, s, g, goal_attitude, settings)
     if single.feasible:
         verdict, reason = Verdict.SINGLE_STEP, "one smooth step satisfies |x(w)| <= 1"
     else:
-        verdict, reason = Verdict.THREE_STEP, f"no single step: {single.detail}; a three-step manoeuvre reaches it"
-    return FeasibilityReport(s, g, goal_attitude, d_theta0, bounds, True, check, single, True, verdict, reason)
+        verdict, reason = (
+            Verdict.THREE_STEP,
+            f"no single step: {single.detail}; a three-step manoeuvre reaches it",
+        )
+    return FeasibilityReport(
+        s, g, goal_attitude, d_theta0, bounds, True, check, single, True, verdict, reason
+    )

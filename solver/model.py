@@ -94,7 +94,9 @@ class System:
             length = _check_finite(f"bodies[{i}].l", body.l)
             reach = _check_finite(f"bodies[{i}].r", body.r)
             if mass <= 0.0:
-                raise InputError(f"bodies[{i}].mass", body.mass, f"the {_BODY_NAMES[i]}'s mass must be > 0 kg")
+                raise InputError(
+                    f"bodies[{i}].mass", body.mass, f"the {_BODY_NAMES[i]}'s mass must be > 0 kg"
+                )
             if inertia <= 0.0:
                 raise InputError(
                     f"bodies[{i}].inertia", body.inertia, f"the {_BODY_NAMES[i]}'s inertia must be > 0 kg m²"

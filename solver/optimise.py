@@ -70,7 +70,7 @@ class _Nlp:
         torques, rates, xs, cost_sq = _profiles(z, p, key.grid, key.time_grid)
         tau1, tau2 = torques
         rate1, rate2 = rates
-        tref1, tref2, rref1, rref2, tlim1, tlim2, rlim1, rlim2 = (p[15 + i] for i in range(8))
+        tref1, tref2, _rref1, _rref2, tlim1, tlim2, rlim1, rlim2 = (p[15 + i] for i in range(8))
         upper = p[14]
         g: list[Any] = [xs - upper, -xs - upper]  # <= 0
         obj: Any
@@ -92,7 +92,10 @@ class _Nlp:
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
         self.solver = ca.nlpsol(
-            f"ffplan_{key.objective.value}", "ipopt", {"x": z, "p": p, "f": obj, "g": gg}, settings.ipopt_options()
+            f"ffplan_{key.objective.value}",
+            "ipopt",
+            {"x": z, "p": p, "f": obj, "g": gg},
+            settings.ipopt_options(),
         )
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
 
@@ -103,7 +106,7 @@ def _profiles(z: Any, p: Any, grid: int, time_grid: int) -> tuple[Any, Any, Any,
     w_in, h, u_in, v_in, v_fin, u_fin_rest, sigma, b4_scale, duration = (p[4 + i] for i in range(9))
     b4 = z[0] * b4_scale
     u_fin = k.alpha0 * z[1] + u_fin_rest
-    path = QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, b4)  # type: ignore[arg-type]
+    path = QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, b4)
     tau = np.linspace(0.0, 1.0, time_grid)
     s, ds, dds = quintic(tau)
     omega = h * ca.DM(s)
@@ -215,22 +218,42 @@ def optimise_single_step(
     status_name = str(stats.get("return_status", "unknown"))
     solver_stats = SolverStats("ipopt", status_name, int(stats.get("iter_count", 0)), elapsed)
     z = np.asarray(sol["x"], dtype=float).ravel()
-    b4, theta0_final = float(z[0] * b4_scale), float(z[1])
+    # IPOPT may relax bounds by ~1e-8: bring θ0_fin back into its window (b4 exactly when fixed).
+    b4 = float(z[0] * b4_scale) if fixed_b4 is None else float(fixed_b4)
+    theta0_final = min(max(float(z[1]), t_lo), t_hi)
     if status_name in _LIMIT:
-        return OptimiseOutcome(PlanStatus.SOLVER_TIMEOUT, f"IPOPT stopped: {status_name}", b4, theta0_final,
-                               duration, None, solver_stats)
+        return OptimiseOutcome(
+            PlanStatus.SOLVER_TIMEOUT,
+            f"IPOPT stopped: {status_name}",
+            b4,
+            theta0_final,
+            duration,
+            None,
+            solver_stats,
+        )
     if status_name not in _OK or not np.all(np.isfinite(z)):
         infeasible = status_name == "Infeasible_Problem_Detected"
         status = PlanStatus.SOLVER_FAILED
         if infeasible:
-            status = PlanStatus.LIMITS_INFEASIBLE if (limits.torque or limits.joint_rate) else (
-                PlanStatus.NO_SINGLE_STEP_SOLUTION)
-        return OptimiseOutcome(status, f"IPOPT: {status_name}", b4, theta0_final, duration, None, solver_stats)
+            status = (
+                PlanStatus.LIMITS_INFEASIBLE
+                if (limits.torque or limits.joint_rate)
+                else (PlanStatus.NO_SINGLE_STEP_SOLUTION)
+            )
+        return OptimiseOutcome(
+            status, f"IPOPT: {status_name}", b4, theta0_final, duration, None, solver_stats
+        )
     cert = problem.certificate(b4, theta0_final)
     if not cert.satisfied:
-        return OptimiseOutcome(PlanStatus.SOLVER_FAILED,
-                               f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])",
-                               b4, theta0_final, duration, cert, solver_stats)
+        return OptimiseOutcome(
+            PlanStatus.SOLVER_FAILED,
+            f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])",
+            b4,
+            theta0_final,
+            duration,
+            cert,
+            solver_stats,
+        )
     final_duration = duration
     if objective is Objective.MIN_TIME:
         final_duration = _shortest_duration(problem, b4, theta0_final, duration, limits)

@@ -93,7 +93,9 @@ class PlanningProblem:
         )
         return self._check_limits(three)
 
-    def _prefilter(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult | None:
+    def _prefilter(
+        self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
+    ) -> PlanResult | None:
         if self.goal_attitude is None:
             check = bounds.check(goal.theta0 - start.theta0)
             if check.within:
@@ -146,10 +148,17 @@ class PlanningProblem:
             settings=self.settings,
         )
         if outcome.status is not PlanStatus.OK:
-            return PlanResult(outcome.status, f"{outcome.status.message}: {outcome.detail}", bounds,
-                              certificate=outcome.certificate, solver=outcome.stats)
+            return PlanResult(
+                outcome.status,
+                f"{outcome.status.message}: {outcome.detail}",
+                bounds,
+                certificate=outcome.certificate,
+                solver=outcome.stats,
+            )
         result = problem.build(outcome.b4, outcome.theta0_final, outcome.duration, self.samples, bounds)
-        result = PlanResult(result.status, result.message, bounds, result.plan, result.certificate, outcome.stats)
+        result = PlanResult(
+            result.status, result.message, bounds, result.plan, result.certificate, outcome.stats
+        )
         return self._check_limits(result)
 
     def _check_limits(self, result: PlanResult) -> PlanResult:
@@ -159,8 +168,14 @@ class PlanningProblem:
         broken = self.limits_broken(result.plan.peak_torque, result.plan.peak_joint_rate)
         if not broken:
             return result
-        return PlanResult(PlanStatus.LIMITS_INFEASIBLE, f"{PlanStatus.LIMITS_INFEASIBLE.message}: {broken}",
-                          result.bounds, None, result.certificate, result.solver)
+        return PlanResult(
+            PlanStatus.LIMITS_INFEASIBLE,
+            f"{PlanStatus.LIMITS_INFEASIBLE.message}: {broken}",
+            result.bounds,
+            None,
+            result.certificate,
+            result.solver,
+        )
 
     def limits_broken(self, peak_torque: tuple[float, float], peak_rate: tuple[float, float]) -> str:
         """A description of the limits the peaks break (relative tolerance 1e-6), or ''."""
@@ -168,7 +183,9 @@ class PlanningProblem:
         if self.limits.torque is not None:
             for i in range(2):
                 if peak_torque[i] > self.limits.torque[i] * (1.0 + 1e-6):
-                    out.append(f"peak |τ{i + 1}| = {peak_torque[i]:.6g} N m > {self.limits.torque[i]:.6g} N m")
+                    out.append(
+                        f"peak |τ{i + 1}| = {peak_torque[i]:.6g} N m > {self.limits.torque[i]:.6g} N m"
+                    )
         if self.limits.joint_rate is not None:
             for i in range(2):
                 if peak_rate[i] > self.limits.joint_rate[i] * (1.0 + 1e-6):
@@ -210,4 +227,3 @@ def plan(
         samples=samples,
         settings=settings if settings is not None else SolverSettings(),
     ).solve()
-

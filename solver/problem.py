@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
+from typing import Any
 
 from solver.errors import InputError
 
@@ -91,7 +92,7 @@ class SolverSettings:
     max_cpu_time: float = 2.0
     tol: float = 1e-10
 
-    def ipopt_options(self) -> dict[str, object]:
+    def ipopt_options(self) -> dict[str, Any]:
         """The options dictionary for ``casadi.nlpsol(..., "ipopt", ...)``."""
         return {
             "ipopt.print_level": 0,

@@ -99,6 +99,11 @@ class Plan:
         return self.trajectory.duration
 
     @property
+    def effort(self) -> float:
+        """∫ (τ1² + τ2²) dt [N² m² s], the ``min_torque_squared`` objective."""
+        return self.trajectory.effort()
+
+    @property
     def theta0_final(self) -> float:
         """Final base attitude [rad]."""
         return self.goal.theta0

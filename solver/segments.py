@@ -16,6 +16,7 @@ from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
+from scipy.integrate import simpson
 
 from solver.model import Coefficients
 from solver.motion import Motion, motion_from_paths
@@ -250,6 +251,14 @@ class Trajectory:
     def sample(self, n: int) -> Motion:
         """The motion at ``n`` evenly spaced instants from 0 to the total duration."""
         return self.evaluate(np.linspace(0.0, self.duration, n))
+
+    def effort(self) -> float:
+        """∫ (τ1² + τ2²) dt over the whole motion [N² m² s] (Simpson on a dense grid per segment)."""
+        total = 0.0
+        for seg in self.segments:
+            m = seg.evaluate(np.linspace(0.0, seg.duration, PEAK_GRID))
+            total += float(simpson(m.tau1**2 + m.tau2**2, x=m.t))
+        return total
 
     def peaks(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """(peak |τ1|, |τ2|) [N m] and (peak |q̇1|, |q̇2|) [rad/s] on a dense grid of each segment."""

@@ -41,7 +41,11 @@ def check_duration(duration: float, field: str = "duration") -> float:
 
 def check_samples(samples: int, field: str = "samples") -> int:
     """``samples`` as an int, or :class:`InputError` unless it is an integer from 2 to 1,000,000."""
-    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or not 2 <= samples <= 1_000_000:
+    if (
+        isinstance(samples, bool)
+        or not isinstance(samples, int | np.integer)
+        or not 2 <= samples <= 1_000_000
+    ):
         raise InputError(field, samples, "must be an integer from 2 to 1000000")
     return int(samples)
 
@@ -148,7 +152,9 @@ class SingleStepProblem:
     def segment(self, b4: float, theta0_final: float, duration: float) -> Segment:
         """The step as an evaluable segment (call only when the certificate is satisfied)."""
         if self.is_locked(b4, theta0_final):
-            return LockedElbowSegment(self.k, self.start.theta0, self.start.theta1, self.h, self.q2_in, duration)
+            return LockedElbowSegment(
+                self.k, self.start.theta0, self.start.theta1, self.h, self.q2_in, duration
+            )
         return QuarticSegment(
             self.k, self.path(b4, theta0_final), self.sigma, duration, theta0_final, self.q2_in, self.q2_fin
         )

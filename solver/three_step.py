@@ -123,7 +123,9 @@ class ThreeStepManoeuvre:
 
     def trajectory(self, durations: Sequence[float]) -> Trajectory:
         """The steps with the given durations [s]."""
-        return Trajectory(tuple(_with_duration(seg, d) for seg, d in zip(self.unit_steps, durations, strict=True)))
+        return Trajectory(
+            tuple(_with_duration(seg, d) for seg, d in zip(self.unit_steps, durations, strict=True))
+        )
 
     def certificate(self) -> Certificate:
         """Exact range of cos q2 over the three steps (no transform is inverted, so always satisfied)."""

@@ -1,4 +1,4 @@
-"""The paper's transformation (A.3) of (θ0, θ1, θ2) to (u, v, w), with du + v dw = 0, and its inverse (A.4)."""
+"""The paper's transformation (A.3) of (θ0, θ1, θ2) to (u, v, w), du + v dw = 0, and its inverse (A.4)."""
 
 from __future__ import annotations
 
