@@ -185,8 +185,10 @@ def polygon_map(grid: int) -> PolygonMap:
 class SingleStepRange:
     """What one single step can do for a request.
 
-    ``theta0_final_range``: the θ0_fin [rad] (absolute) reachable within the goal's window (or free);
-    ``b4_range``: the feasible b4 for the requested θ0_fin (None when θ0_fin is free or none exists);
+    ``theta0_final_range``: the θ0_fin [rad] (absolute) reachable within the goal's window (or free),
+    from the LP (|x| <= 1 − margin on the grid); ``b4_range``: the feasible b4 for the requested θ0_fin,
+    exact (tangency roots, :meth:`SingleStepProblem.exact_b4_interval`), None when θ0_fin is free or
+    none exists;
     ``centre``: a robust interior (b4, θ0_fin), the optimiser's starting point; ``status``: the LP status
     or the structural reason (a :class:`~solver.result.PlanStatus`) no single step exists.
     """
@@ -240,9 +242,10 @@ def single_step_range(
     pm = polygon_map(settings.grid)
     pm.load(problem, settings.margin, window if window is not None else AttitudeWindow.free())
     if window is None and pm.solve(fixed=True) is LPStatus.OPTIMAL:
-        return SingleStepRange(
-            True, PlanStatus.OK, "", pm.theta_range(), pm.b4_range(), pm.centre(fixed=True)
-        )
+        centre = pm.centre(fixed=True)
+        exact = problem.exact_b4_interval(goal.theta0, centre[0])
+        b4_range = pm.b4_range() if exact is None else exact
+        return SingleStepRange(True, PlanStatus.OK, "", pm.theta_range(), b4_range, centre)
     status = pm.solve(fixed=False)
     if status is not LPStatus.OPTIMAL:
         if status is LPStatus.EMPTY:

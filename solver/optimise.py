@@ -66,29 +66,32 @@ class _Nlp:
         self.key = key
         self.lock = threading.Lock()
         z = ca.SX.sym("z", 3)  # (b4 / b4_scale, θ0_fin, epigraph value P)
-        p = ca.SX.sym("p", _N_PARAMS)
+        # Parameters: the 23 values of _N_PARAMS, then the normalised instants τ of the time grid.
+        p = ca.SX.sym("p", _N_PARAMS + key.time_grid)
         torques, rates, xs, cost_sq = _profiles(z, p, key.grid, key.time_grid)
         tau1, tau2 = torques
         rate1, rate2 = rates
         tref1, tref2, _rref1, _rref2, tlim1, tlim2, rlim1, rlim2 = (p[15 + i] for i in range(8))
         upper = p[14]
         g: list[Any] = [xs - upper, -xs - upper]  # <= 0
+        # Epigraph in squares: P >= (τ_j / ref_j)² is one smooth constraint per instant and joint; the
+        # peak is √P. For min_time, P >= (τ_j / τmax_j)² and P >= (q̇_j / q̇max_j)⁴ give T* = T·P^¼.
         obj: Any
         if key.objective is Objective.MIN_TORQUE_SQUARED:
             obj = cost_sq
         else:
             obj = z[2]
             if key.objective is Objective.MIN_TIME:
-                g += [tau1 / tlim1 - z[2], -tau1 / tlim1 - z[2], tau2 / tlim2 - z[2], -tau2 / tlim2 - z[2]]
+                g += [(tau1 / tlim1) ** 2 - z[2], (tau2 / tlim2) ** 2 - z[2]]
                 if key.rate_limits:
-                    g += [(rate1 / rlim1) ** 2 - z[2], (rate2 / rlim2) ** 2 - z[2]]
+                    g += [(rate1 / rlim1) ** 4 - z[2], (rate2 / rlim2) ** 4 - z[2]]
             else:
-                g += [tau1 / tref1 - z[2], -tau1 / tref1 - z[2], tau2 / tref2 - z[2], -tau2 / tref2 - z[2]]
+                g += [(tau1 / tref1) ** 2 - z[2], (tau2 / tref2) ** 2 - z[2]]
         if key.objective is not Objective.MIN_TIME:
             if key.torque_limits:
-                g += [ca.fabs(tau1) / tlim1 - 1.0, ca.fabs(tau2) / tlim2 - 1.0]
+                g += [(tau1 / tlim1) ** 2 - 1.0, (tau2 / tlim2) ** 2 - 1.0]
             if key.rate_limits:
-                g += [ca.fabs(rate1) / rlim1 - 1.0, ca.fabs(rate2) / rlim2 - 1.0]
+                g += [(rate1 / rlim1) ** 2 - 1.0, (rate2 / rlim2) ** 2 - 1.0]
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
         self.solver = ca.nlpsol(
@@ -107,11 +110,10 @@ def _profiles(z: Any, p: Any, grid: int, time_grid: int) -> tuple[Any, Any, Any,
     b4 = z[0] * b4_scale
     u_fin = k.alpha0 * z[1] + u_fin_rest
     path = QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, b4)
-    tau = np.linspace(0.0, 1.0, time_grid)
-    s, ds, dds = quintic(tau)
-    omega = h * ca.DM(s)
-    d_omega = h * ca.DM(ds) / duration
-    dd_omega = h * ca.DM(dds) / duration**2
+    s, ds, dds = quintic(p[_N_PARAMS : _N_PARAMS + time_grid])
+    omega = h * s
+    d_omega = h * ds / duration
+    dd_omega = h * dds / duration**2
     x, dx, ddx = path.x(omega)
     s2 = sigma * ca.sqrt(ca.fmax(1.0 - x * x, 1e-12))
     dq2_dw = -dx / s2
@@ -122,8 +124,8 @@ def _profiles(z: Any, p: Any, grid: int, time_grid: int) -> tuple[Any, Any, Any,
     tau1, tau2 = joint_torques(k, x, s2, dd_theta0, d_omega, dd_omega, dd_omega + dd_q2)
     d_q1 = d_omega - base_rate(k, x, d_omega, d_q2)
     cost_sq = duration * ca.dot(ca.DM(_simpson(time_grid)), tau1 * tau1 + tau2 * tau2)
-    interior = np.concatenate((np.arange(1, grid + 1) / (grid + 1), s[1:-1]))
-    xs = path.x(h * ca.DM(interior))[0]
+    uniform = h * ca.DM(np.arange(1, grid + 1) / (grid + 1))
+    xs = ca.vertcat(path.x(uniform)[0], x[1:-1])
     return (tau1, tau2), (d_q1, d_q2), xs, cost_sq
 
 
@@ -169,7 +171,12 @@ def optimise_single_step(
     settings: SolverSettings,
 ) -> OptimiseOutcome:
     """Choose (b4, θ0_fin) for ``objective``; θ0_fin is fixed at the goal's unless ``window`` frees it
-    (within ``theta_range``, the LP's reachable range), and b4 is fixed when ``fixed_b4`` is given."""
+    (within ``theta_range``, the LP's reachable range), and b4 is fixed when ``fixed_b4`` is given.
+
+    Peak objectives are solved twice: on a uniform time grid, then with part of the grid moved onto
+    the local maxima of the first solution's torques (found on the core's dense grid), warm-started;
+    so the peak is measured where it is, at the cost of a few extra iterations.
+    """
     key = _Structure(
         objective=Objective.MIN_PEAK_TORQUE if objective is Objective.FIXED_B4 else objective,
         torque_limits=limits.torque is not None,
@@ -179,85 +186,136 @@ def optimise_single_step(
     )
     nlp = _nlp(key, settings)
     k = problem.k
-    omega = problem.h * np.linspace(0.0, 1.0, 21)[1:-1]
-    a_aff, _, _ = problem.x_affine(omega)
+    a_aff, _, _ = problem.x_affine(problem.h * np.linspace(0.0, 1.0, 21)[1:-1])
     b4_scale = 1.0 / (float(np.max(np.abs(a_aff))) or 1.0)
     ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
-    margin = min(settings.margin, 0.5 * (1.0 - ends))
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
     safe = 1.0 - LIMIT_SAFETY
-    tlim_eff = (tref[0] * safe, tref[1] * safe)
-    rlim_eff = (rlim[0] * safe, rlim[1] * safe)
-    params = [
-        k.alpha0, k.alpha1, k.alpha2, k.alpha3,
-        problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
-        float(problem.sigma), b4_scale, duration,
-        0.0, 1.0 - margin,
-        tref[0], tref[1], rlim[0], rlim[1], tlim_eff[0], tlim_eff[1], rlim_eff[0], rlim_eff[1],
-    ]  # fmt: skip
+
+    def params(margin: float, taus: np.ndarray[Any, np.dtype[np.float64]]) -> list[float]:
+        return [
+            k.alpha0, k.alpha1, k.alpha2, k.alpha3,
+            problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
+            float(problem.sigma), b4_scale, duration,
+            0.0, 1.0 - min(margin, 0.5 * (1.0 - ends)),
+            tref[0], tref[1], rlim[0], rlim[1],
+            tref[0] * safe, tref[1] * safe, rlim[0] * safe, rlim[1] * safe,
+            *taus.tolist(),
+        ]  # fmt: skip
+
     if window is None:
         t_lo = t_hi = problem.goal.theta0
     else:
         lo = theta_range.lo if theta_range is not None else window.lo
         hi = theta_range.hi if theta_range is not None else window.hi
         t_lo, t_hi = max(window.lo, lo), min(window.hi, hi)
-    if fixed_b4 is not None:
-        z_lo, z_hi = fixed_b4 / b4_scale, fixed_b4 / b4_scale
-    else:
-        z_lo, z_hi = -ca.inf, ca.inf
-    z0 = [start_point[0] / b4_scale if fixed_b4 is None else fixed_b4 / b4_scale,
-          min(max(start_point[1], t_lo), t_hi), 0.0]  # fmt: skip
-    with nlp.lock:
-        tau0, rate0 = nlp.profile(z0, params)
-        z0[2] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
-        began = time.perf_counter()
-        sol = nlp.solver(x0=z0, p=params, lbx=[z_lo, t_lo, 0.0], ubx=[z_hi, t_hi, ca.inf], ubg=0.0)
-        elapsed = time.perf_counter() - began
-        stats = nlp.solver.stats()
-    status_name = str(stats.get("return_status", "unknown"))
-    solver_stats = SolverStats("ipopt", status_name, int(stats.get("iter_count", 0)), elapsed)
-    z = np.asarray(sol["x"], dtype=float).ravel()
-    # IPOPT may relax bounds by ~1e-8: bring θ0_fin back into its window (b4 exactly when fixed).
-    b4 = float(z[0] * b4_scale) if fixed_b4 is None else float(fixed_b4)
-    theta0_final = min(max(float(z[1]), t_lo), t_hi)
-    if status_name in _LIMIT:
-        return OptimiseOutcome(
-            PlanStatus.SOLVER_TIMEOUT,
-            f"IPOPT stopped: {status_name}",
-            b4,
-            theta0_final,
-            duration,
-            None,
-            solver_stats,
-        )
-    if status_name not in _OK or not np.all(np.isfinite(z)):
-        infeasible = status_name == "Infeasible_Problem_Detected"
-        status = PlanStatus.SOLVER_FAILED
-        if infeasible:
-            status = (
-                PlanStatus.LIMITS_INFEASIBLE
-                if (limits.torque or limits.joint_rate)
-                else (PlanStatus.NO_SINGLE_STEP_SOLUTION)
+    z_fix = None if fixed_b4 is None else fixed_b4 / b4_scale
+    lbx = [-ca.inf if z_fix is None else z_fix, t_lo, 0.0]
+    ubx = [ca.inf if z_fix is None else z_fix, t_hi, ca.inf]
+    z0 = [start_point[0] / b4_scale if z_fix is None else z_fix, min(max(start_point[1], t_lo), t_hi), 0.0]
+    uniform = np.linspace(0.0, 1.0, key.time_grid)
+    peak_objective = key.objective is not Objective.MIN_TORQUE_SQUARED
+    margin = settings.margin
+    iterations, elapsed = 0, 0.0
+    status_name = "not_run"
+    z = np.asarray(z0, dtype=float)
+    for attempt in range(2):  # the second attempt only if the exact certificate fails the first
+        p = params(margin, uniform)
+        with nlp.lock:
+            tau0, rate0 = nlp.profile(z0, p)
+            z0[2] = _epigraph_start(
+                objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits
             )
-        return OptimiseOutcome(
-            status, f"IPOPT: {status_name}", b4, theta0_final, duration, None, solver_stats
-        )
-    cert = problem.certificate(b4, theta0_final)
-    if not cert.satisfied:
-        return OptimiseOutcome(
-            PlanStatus.SOLVER_FAILED,
-            f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])",
-            b4,
-            theta0_final,
-            duration,
-            cert,
-            solver_stats,
-        )
-    final_duration = duration
-    if objective is Objective.MIN_TIME:
-        final_duration = _shortest_duration(problem, b4, theta0_final, duration, limits)
-    return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, solver_stats)
+            passes = 2 if peak_objective else 1
+            for stage in range(passes):
+                if stage == 1:
+                    b4_1 = float(z[0] * b4_scale) if z_fix is None else float(fixed_b4 or 0.0)
+                    p = params(margin, _refined_grid(problem, b4_1, min(max(float(z[1]), t_lo), t_hi),
+                                                     key.time_grid, tref, rlim, key.rate_limits))  # fmt: skip
+                    tau0, rate0 = nlp.profile(z.tolist(), p)
+                    z[2] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim,
+                                           key.rate_limits)  # fmt: skip
+                began = time.perf_counter()
+                sol = nlp.solver(x0=z0 if stage == 0 else z.tolist(), p=p, lbx=lbx, ubx=ubx, ubg=0.0)
+                elapsed += time.perf_counter() - began
+                stats = nlp.solver.stats()
+                iterations += int(stats.get("iter_count", 0))
+                status_name = str(stats.get("return_status", "unknown"))
+                z = np.asarray(sol["x"], dtype=float).ravel()
+                if status_name not in _OK:
+                    break
+        solver_stats = SolverStats("ipopt", status_name, iterations, elapsed)
+        # IPOPT may relax bounds by ~1e-8: bring θ0_fin back into its window (b4 exactly when fixed).
+        b4 = float(z[0] * b4_scale) if fixed_b4 is None else float(fixed_b4)
+        theta0_final = min(max(float(z[1]), t_lo), t_hi)
+        if status_name in _LIMIT:
+            detail = f"IPOPT stopped: {status_name}"
+            return OptimiseOutcome(
+                PlanStatus.SOLVER_TIMEOUT, detail, b4, theta0_final, duration, None, solver_stats
+            )
+        if status_name not in _OK or not np.all(np.isfinite(z)):
+            status = PlanStatus.SOLVER_FAILED
+            if status_name == "Infeasible_Problem_Detected":
+                limited = limits.torque is not None or limits.joint_rate is not None
+                status = PlanStatus.LIMITS_INFEASIBLE if limited else PlanStatus.NO_SINGLE_STEP_SOLUTION
+            detail = f"IPOPT: {status_name}"
+            return OptimiseOutcome(status, detail, b4, theta0_final, duration, None, solver_stats)
+        cert = problem.certificate(b4, theta0_final)
+        if cert.satisfied:
+            final_duration = duration
+            if objective is Objective.MIN_TIME:
+                final_duration = _shortest_duration(problem, b4, theta0_final, duration, limits)
+            return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, solver_stats)
+        margin = 10.0 * margin + 1e-3
+        z0 = [
+            start_point[0] / b4_scale if z_fix is None else z_fix,
+            min(max(start_point[1], t_lo), t_hi),
+            0.0,
+        ]
+        _ = attempt
+    detail = f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])"
+    return OptimiseOutcome(PlanStatus.SOLVER_FAILED, detail, b4, theta0_final, duration, cert, solver_stats)
+
+
+def _refined_grid(
+    problem: SingleStepProblem,
+    b4: float,
+    theta0_final: float,
+    n: int,
+    tref: tuple[float, float],
+    rlim: tuple[float, float],
+    rate_limits: bool,
+) -> np.ndarray[Any, np.dtype[np.float64]]:
+    """n instants in [0, 1]: a uniform grid on 2/3 of them, the rest on the largest local maxima of
+    |τ_j|/ref_j (and of the rates when they are limited) of the step (b4, θ0_fin), three per peak."""
+    from solver.segments import QuarticSegment
+
+    seg = problem.segment(b4, theta0_final, 1.0)
+    if not isinstance(seg, QuarticSegment):
+        return np.linspace(0.0, 1.0, n)
+    t = np.linspace(0.0, 1.0, 1001)
+    m = seg.evaluate(t)
+    curves = [np.abs(m.tau1) / tref[0], np.abs(m.tau2) / tref[1]]
+    if rate_limits:
+        curves += [(m.d_q1 / rlim[0]) ** 2, (m.d_q2 / rlim[1]) ** 2]
+    peaks: list[tuple[float, float]] = []
+    for c in curves:
+        if not np.all(np.isfinite(c)):
+            return np.linspace(0.0, 1.0, n)
+        idx = np.flatnonzero((c[1:-1] >= c[:-2]) & (c[1:-1] >= c[2:])) + 1
+        peaks += [(float(c[i]), float(t[i])) for i in idx]
+    peaks.sort(reverse=True)
+    n_uniform = max(3, (2 * n) // 3)
+    slots = n - n_uniform
+    delta = 0.5 / (n_uniform - 1)
+    extra: list[float] = []
+    for _, tp in peaks[: max(1, slots // 3)]:
+        extra += [tp - delta, tp, tp + delta]
+    while len(extra) < slots:
+        extra.append(peaks[0][1] if peaks else 0.5)
+    grid = np.concatenate((np.linspace(0.0, 1.0, n_uniform), np.clip(extra[:slots], 0.0, 1.0)))
+    return np.asarray(grid, dtype=float)
 
 
 def _epigraph_start(
@@ -268,11 +326,12 @@ def _epigraph_start(
     rlim: tuple[float, float],
     rate_limits: bool,
 ) -> float:
+    """A feasible starting value of the epigraph variable P (see :class:`_Nlp`)."""
     n = tau.shape[0] // 2
-    peak = max(float(np.max(np.abs(tau[:n]))) / tref[0], float(np.max(np.abs(tau[n:]))) / tref[1])
+    peak = max(float(np.max(np.abs(tau[:n]))) / tref[0], float(np.max(np.abs(tau[n:]))) / tref[1]) ** 2
     if objective is Objective.MIN_TIME and rate_limits:
-        peak = max(peak, (float(np.max(np.abs(rate[:n]))) / rlim[0]) ** 2,
-                   (float(np.max(np.abs(rate[n:]))) / rlim[1]) ** 2)  # fmt: skip
+        peak = max(peak, (float(np.max(np.abs(rate[:n]))) / rlim[0]) ** 4,
+                   (float(np.max(np.abs(rate[n:]))) / rlim[1]) ** 4)  # fmt: skip
     return peak * 1.01 + 1e-9
 
 

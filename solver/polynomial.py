@@ -106,6 +106,12 @@ class QuarticPath:
         ddv = -(6.0 * c3 + omega * 24.0 * b4)
         return (v - self.k.alpha1) * scale, dv * scale, ddv * scale
 
+    def x_polynomial(self) -> FloatArray:
+        """Coefficients of x(ω) = (v − α1)/(2 α3), highest power first (a cubic in ω)."""
+        b4, c3, c2, c1, _ = self.shifted
+        scale = 1.0 / (2.0 * self.k.alpha3)
+        return np.array([-4.0 * b4, -3.0 * c3, -2.0 * c2, -c1 - self.k.alpha1], dtype=float) * scale
+
     def critical_points(self) -> FloatArray:
         """The ω strictly inside the segment where dx/dω = 0 (real roots of a quadratic)."""
         b4, c3, c2, _, _ = self.shifted

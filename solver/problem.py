@@ -86,8 +86,8 @@ class SolverSettings:
     """
 
     margin: float = 1e-3
-    grid: int = 101
-    time_grid: int = 101
+    grid: int = 21
+    time_grid: int = 31
     max_iter: int = 200
     max_cpu_time: float = 2.0
     tol: float = 1e-10

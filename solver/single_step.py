@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from solver.bounds import BOUND_TOL, BaseRotationBounds, base_rotation_bounds
+from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
 from solver.certificate import SINGULAR_TOL, Certificate, certify
 from solver.errors import InputError
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
@@ -135,6 +135,41 @@ class SingleStepProblem:
         a = np.asarray(self.path(1.0, 0.0).x(omega)[0], dtype=float) - base
         b = np.asarray(self.path(0.0, 1.0).x(omega)[0], dtype=float) - base
         return a, b, base
+
+    def exact_b4_interval(self, theta0_final: float, inside: float) -> Interval | None:
+        """The exact interval of b4 around ``inside`` whose steps to ``theta0_final`` keep |x| < 1.
+
+        x(ω) = A(ω) b4 + C(ω) with cubics A, C. Moving b4 away from a feasible value, |x| first reaches 1
+        where it touches ±1 at an interior ω with zero slope: A b4 + C = ±1 and A' b4 + C' = 0, so
+        b4 = −C'/A' at a real root ω of A (C' ) − A' (C ∓ 1) = 0 (degree <= 5). The nearest such
+        b4 on each side of ``inside`` bound the interval. None if ``inside`` is itself infeasible.
+        """
+        if not self.certificate(inside, theta0_final).satisfied:
+            return None
+        p0 = self.path(0.0, theta0_final).x_polynomial()
+        a = self.path(1.0, theta0_final).x_polynomial() - p0
+        da, dc = np.polyder(a), np.polyder(p0)
+        lo, hi = -math.inf, math.inf
+        span_lo, span_hi = min(0.0, self.h), max(0.0, self.h)
+        for side in (1.0, -1.0):
+            shifted = p0.copy()
+            shifted[-1] -= side
+            poly: FloatArray = np.polysub(np.polymul(a, dc), np.polymul(da, shifted))
+            for root in np.roots(np.trim_zeros(poly, "f")) if np.any(poly) else []:
+                if abs(root.imag) > 1e-9 * max(1.0, abs(self.h)):
+                    continue
+                w = float(root.real)
+                if not span_lo < w < span_hi:
+                    continue
+                slope = float(np.polyval(da, w))
+                if slope == 0.0:
+                    continue
+                b4 = -float(np.polyval(dc, w)) / slope
+                if b4 < inside:
+                    lo = max(lo, b4)
+                elif b4 > inside:
+                    hi = min(hi, b4)
+        return Interval(lo, hi)
 
     def certificate(self, b4: float, theta0_final: float) -> Certificate:
         """The exact certificate of the step (b4, θ0_fin); exact x ≡ ±1 for the locked degenerate step."""

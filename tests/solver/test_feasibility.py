@@ -81,16 +81,21 @@ def test_window_is_respected() -> None:
     assert lo - 1e-9 <= result.plan.theta0_final <= hi + 1e-9
 
 
-def test_b4_interval_matches_the_exact_certificate() -> None:
-    start, goal = resolve_endpoints(TABLE1, *CASES["A"])
+@pytest.mark.parametrize("name", ["A", "B"])
+def test_b4_interval_matches_the_exact_certificate(name: str) -> None:
+    start, goal = resolve_endpoints(TABLE1, *CASES[name])
     prob = SingleStepProblem(TABLE1, start, goal)
     rng = single_step_range(TABLE1, start, goal, None, SETTINGS)
     assert rng.b4_range is not None
     inside = np.linspace(rng.b4_range.lo, rng.b4_range.hi, 200)
     assert all(prob.certificate(float(b), goal.theta0).satisfied for b in inside)
     width = rng.b4_range.hi - rng.b4_range.lo
-    outside = [rng.b4_range.lo - 0.02 * width, rng.b4_range.hi + 0.02 * width]
-    assert not any(prob.certificate(b, goal.theta0).satisfied for b in outside)
+    # The interval is exact (tangency roots): its ends are where the certificate switches.
+    eps = 1e-7 * width
+    assert prob.certificate(rng.b4_range.lo + eps, goal.theta0).satisfied
+    assert prob.certificate(rng.b4_range.hi - eps, goal.theta0).satisfied
+    assert not prob.certificate(rng.b4_range.lo - eps, goal.theta0).satisfied
+    assert not prob.certificate(rng.b4_range.hi + eps, goal.theta0).satisfied
 
 
 @pytest.mark.parametrize("name", ["A", "B"])

@@ -1,0 +1,133 @@
+"""In-process latency of solver.feasibility and solver.plan, next to the dense b4 scan in the same run.
+
+Cases: the paper's examples A and B and a fixed seeded set of 100 random requests (random endpoints on
+the Table 1 system, θ0_fin inside the single-step range so that every objective has a single-step
+answer). The baseline is what the optimiser replaces: a dense scan of 2000 b4 values over the feasible
+interval, each evaluated by the core (peak torque on the core's grid).
+
+Run: ``.venv/bin/python bench/plan_latency.py [--requests 100] [--out bench/results/plan_latency.json]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import time
+from collections.abc import Callable
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+import solver
+from solver import AttitudeWindow, JointConfig, Limits, Objective, SingleStepProblem, resolve_endpoints
+from solver.segments import Trajectory
+
+TABLE1 = solver.System.table1()
+r = math.radians
+EXAMPLES = {
+    "A": (JointConfig(r(-50), r(30), r(60)), JointConfig(0.0, r(-60), r(30))),
+    "B": (JointConfig(0.0, r(50), r(40)), JointConfig(0.0, r(80), r(-90))),
+}
+
+
+def random_requests(n: int, seed: int = 7) -> list[tuple[JointConfig, JointConfig]]:
+    """n seeded random requests whose θ0_fin lies inside the single-step range (LP, 30-70 %)."""
+    rng = np.random.default_rng(seed)
+    out: list[tuple[JointConfig, JointConfig]] = []
+    while len(out) < n:
+        sign = 1.0 if rng.random() < 0.5 else -1.0
+        t1 = float(rng.uniform(-2, 2))
+        start = JointConfig(float(rng.uniform(-1, 1)), t1, t1 + sign * float(rng.uniform(0.2, 2.9)))
+        d1 = float(rng.uniform(-2.0, 2.0))
+        if abs(d1) < 0.2:
+            continue
+        g1 = t1 + d1
+        goal = JointConfig(0.0, g1, g1 + sign * float(rng.uniform(0.2, 2.9)))
+        rep = solver.feasibility(TABLE1, start, goal, goal_attitude=AttitudeWindow.free())
+        rng_t = rep.single_step.theta0_final_range
+        if not rep.single_step.feasible or rng_t is None or rng_t.width < 1e-3:
+            continue
+        theta = rng_t.lo + float(rng.uniform(0.3, 0.7)) * rng_t.width
+        out.append((start, JointConfig(theta, goal.theta1, goal.theta2)))
+    return out
+
+
+def dense_scan(start: JointConfig, goal: JointConfig, n: int = 2000) -> float:
+    """The baseline: best peak torque over n values of b4 across the LP's feasible interval."""
+    s, g = resolve_endpoints(TABLE1, start, goal)
+    rep = solver.feasibility(TABLE1, start, goal)
+    assert rep.single_step.b4_range is not None
+    prob = SingleStepProblem(TABLE1, s, g)
+    best = math.inf
+    for b4 in np.linspace(rep.single_step.b4_range.lo, rep.single_step.b4_range.hi, n):
+        if prob.certificate(float(b4), g.theta0).satisfied:
+            tau, _ = Trajectory((prob.segment(float(b4), g.theta0, 10.0),)).peaks()
+            best = min(best, max(tau))
+    return best
+
+
+def timed(fn: Callable[[], object], repeat: int = 1) -> float:
+    """Median wall time of fn over ``repeat`` calls [s]."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def summary(samples: list[float]) -> dict[str, float]:
+    """Median and p95 in milliseconds."""
+    arr = np.array(samples) * 1e3
+    return {"median_ms": float(np.median(arr)), "p95_ms": float(np.percentile(arr, 95)), "n": int(arr.size)}
+
+
+def main() -> None:
+    """Run the benchmark, print a table, write JSON."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--requests", type=int, default=100)
+    parser.add_argument("--scan-cases", type=int, default=10, help="random cases also timed with the scan")
+    parser.add_argument("--out", type=Path, default=Path("bench/results/plan_latency.json"))
+    args = parser.parse_args()
+    cases = list(EXAMPLES.values()) + random_requests(args.requests)
+    objectives = {
+        "min_peak_torque": {"objective": Objective.MIN_PEAK_TORQUE},
+        "min_torque_squared": {"objective": Objective.MIN_TORQUE_SQUARED},
+        "min_time": {"objective": Objective.MIN_TIME, "limits": Limits(torque=(1.0, 1.0))},
+    }
+    for start, goal in cases[:3]:  # warm up: build every cached LP and NLP once
+        solver.feasibility(TABLE1, start, goal)
+        for kw in objectives.values():
+            solver.plan(start, goal, **kw)  # type: ignore[arg-type]
+    feas = [timed(partial(solver.feasibility, TABLE1, s, g)) for s, g in cases]
+    results: dict[str, object] = {"cases": len(cases), "feasibility": summary(feas)}
+    failures = 0
+    for name, kw in objectives.items():
+        lat = []
+        for s, g in cases:
+            t0 = time.perf_counter()
+            res = solver.plan(s, g, **kw)  # type: ignore[arg-type]
+            lat.append(time.perf_counter() - t0)
+            failures += not res.success
+        results[f"plan_{name}"] = summary(lat)
+    scan = [timed(partial(dense_scan, s, g)) for s, g in cases[: 2 + args.scan_cases]]
+    results["baseline_dense_scan"] = summary(scan)
+    base = float(np.median(scan))
+    plan_med = results["plan_min_peak_torque"]["median_ms"] / 1e3  # type: ignore[index]
+    results["speedup_min_peak_torque_vs_scan"] = base / plan_med
+    results["plan_failures"] = failures
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=2))
+    print(f"{'call':<28}{'median ms':>12}{'p95 ms':>10}{'n':>6}")
+    for key, val in results.items():
+        if isinstance(val, dict):
+            print(f"{key:<28}{val['median_ms']:>12.2f}{val['p95_ms']:>10.2f}{val['n']:>6}")
+    print(f"plan(min_peak_torque) is {results['speedup_min_peak_torque_vs_scan']:.0f}x faster than the scan")
+    print(f"failed plans: {failures}; written to {args.out}")
+
+
+if __name__ == "__main__":
+    main()

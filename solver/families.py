@@ -1,0 +1,915 @@
+"""Richer smooth families: u(w) of degree n = 4..8 and w(t) of degree 5 + k, k = 0..4.
+
+Both are written in normalised variables, ξ = (w − w_in)/h ∈ ℝ (h = Δθ1 ≠ 0) and τ = t/T ∈ [0, 1]:
+
+- w(t) = w_in + h s(τ), s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ + τ³(1 − τ)³ Σ_{j<k} c_j (2τ − 1)^j. Every member is
+  rest to rest (s(0) = 0, s(1) = 1, s' = s'' = 0 at both ends); for k > 0, s may leave [0, 1] or turn
+  back (w(t) non-monotonic).
+- U(ξ) = u(w) = H(ξ) + ξ²(1 − ξ)² Σ_{j<n−3} a_j (2ξ − 1)^j, H the cubic Hermite interpolant of the
+  boundary values (u and du/dξ = −h v at both ends). For n = 4, a_0 = b4 h⁴ (the paper's quartic).
+
+v = −du/dw holds identically, so the momentum constraint du + v dw = 0 holds for every member; the
+restriction variable x = (v − α1)/(2 α3) is affine in (a, θ0_fin). The families are nested (a member
+of (n, k) is one of (n + 1, k) and (n, k + 1) with a zero coefficient), so the optimal cost cannot
+increase with n or k.
+
+The exact certificate generalises :mod:`solver.certificate`: the range of w visited is
+[w_in + h min s, w_in + h max s], from the real roots of s'(τ) = τ²(1 − τ)² r(τ) (r has degree k), and
+the extrema of x (a polynomial of degree n − 1 in ξ) over that range are at its ends or at the real
+roots of U''(ξ).
+
+The optimiser (:func:`optimise_family`) builds one CasADi/IPOPT NLP per structure (n, k, objective,
+which limits are given, grid sizes), caches it and re-solves it per request from a warm start (the
+paper-family solution, extra coefficients zero). The torques are those of :mod:`solver.dynamics`
+applied to CasADi expressions.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import numpy.typing as npt
+from numpy.polynomial import polynomial as npoly
+
+from solver.bounds import BaseRotationBounds, base_rotation_bounds
+from solver.certificate import Certificate
+from solver.dynamics import base_acceleration, base_rate, joint_torques
+from solver.errors import InputError
+from solver.feasibility import single_step_range
+from solver.kinematics import Configuration, JointConfig, resolve_endpoints
+from solver.model import Coefficients, System
+from solver.motion import Motion, motion_from_paths
+from solver.optimise import optimise_single_step
+from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
+from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
+from solver.segments import SegmentKind, Trajectory
+from solver.single_step import SingleStepProblem, check_duration, check_samples
+
+__all__ = [
+    "U_DEGREES",
+    "W_EXTRAS",
+    "FamilyCertificate",
+    "FamilyOutcome",
+    "FamilyPath",
+    "FamilySegment",
+    "FamilyShape",
+    "FamilyStart",
+    "build_family_plan",
+    "family_solver_builds",
+    "optimise_family",
+    "plan_family",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Allowed degrees of u(w) and numbers of extra w(t) coefficients.
+U_DEGREES = (4, 5, 6, 7, 8)
+W_EXTRAS = (0, 1, 2, 3, 4)
+
+#: Limits are enforced on the grid this much inside, so that the dense check after the solve passes.
+LIMIT_SAFETY = 1e-3
+
+#: Scale of the w(t) coefficients in the NLP (τ³(1 − τ)³ peaks at 1/64).
+_W_SCALE = 16.0
+
+#: A solution is kept over the warm start only if it is not worse by more than this (relative).
+_KEEP_TOL = 1e-12
+
+_N_PARAMS = 22
+
+_QUINTIC = (0.0, 0.0, 0.0, 10.0, -15.0, 6.0)
+#: Ascending coefficients in ξ of the cubic Hermite basis h00, h10, h01, h11 on [0, 1].
+_HERMITE = (
+    (1.0, 0.0, -3.0, 2.0),
+    (0.0, 1.0, -2.0, 1.0),
+    (0.0, 0.0, 3.0, -2.0),
+    (0.0, 0.0, -1.0, 1.0),
+)
+
+
+# --------------------------------------------------------------------------------------------------
+# Shapes and the polynomial algebra (arithmetic only: floats, numpy arrays and CasADi expressions)
+
+
+@dataclass(frozen=True)
+class FamilyShape:
+    """A family: ``u_degree`` n (4..8; n − 3 free u-coefficients) and ``w_extra`` k (0..4 free
+    w(t)-coefficients). ``FamilyShape(4, 0)`` is the paper's family. Invalid values raise
+    :class:`~solver.errors.InputError` naming the field."""
+
+    u_degree: int = 4
+    w_extra: int = 0
+
+    def __post_init__(self) -> None:
+        if (
+            isinstance(self.u_degree, bool)
+            or not isinstance(self.u_degree, int | np.integer)
+            or int(self.u_degree) not in U_DEGREES
+        ):
+            raise InputError(
+                "u_degree", self.u_degree, f"must be an integer from {U_DEGREES[0]} to {U_DEGREES[-1]}"
+            )
+        if (
+            isinstance(self.w_extra, bool)
+            or not isinstance(self.w_extra, int | np.integer)
+            or int(self.w_extra) not in W_EXTRAS
+        ):
+            raise InputError(
+                "w_extra", self.w_extra, f"must be an integer from {W_EXTRAS[0]} to {W_EXTRAS[-1]}"
+            )
+        object.__setattr__(self, "u_degree", int(self.u_degree))
+        object.__setattr__(self, "w_extra", int(self.w_extra))
+
+    @property
+    def u_free(self) -> int:
+        """Number of free coefficients of u(w): n − 3."""
+        return self.u_degree - 3
+
+    @property
+    def is_paper(self) -> bool:
+        """True for the paper's family (quartic u, quintic w)."""
+        return self.u_degree == 4 and self.w_extra == 0
+
+
+def horner(coeffs: Sequence[Any], x: Any) -> Any:
+    """Σ coeffs[i] xⁱ (ascending coefficients), by Horner's rule."""
+    out: Any = coeffs[-1]
+    for c in reversed(coeffs[:-1]):
+        out = out * x + c
+    return out
+
+
+def derivative(coeffs: Sequence[Any]) -> list[Any]:
+    """Ascending coefficients of the derivative (at least one coefficient)."""
+    out = [coeffs[i] * float(i) for i in range(1, len(coeffs))]
+    return out if out else [0.0 * coeffs[0]]
+
+
+@lru_cache(maxsize=16)
+def _bubble(power: int, count: int, length: int) -> tuple[tuple[float, ...], ...]:
+    """Ascending coefficients (padded to ``length``) of y^power (1 − y)^power (2y − 1)^j, j < count."""
+    base = npoly.polymul(npoly.polypow([0.0, 1.0], power), npoly.polypow([1.0, -1.0], power))
+    cols = []
+    for j in range(count):
+        c = npoly.polymul(base, npoly.polypow([-1.0, 2.0], j))
+        padded = np.zeros(length)
+        padded[: c.size] = c
+        cols.append(tuple(float(v) for v in padded))
+    return tuple(cols)
+
+
+def u_coefficients(u_degree: int, ends: Sequence[Any], free: Sequence[Any]) -> list[Any]:
+    """Ascending coefficients of U(ξ) (degree ``u_degree``) for ``ends`` = (u_in, dU/dξ(0), u_fin,
+    dU/dξ(1)) and the ``free`` coefficients a_j (n − 3 of them)."""
+    length = u_degree + 1
+    out: list[Any] = [0.0] * length
+    for basis, value in zip(_HERMITE, ends, strict=True):
+        for i, b in enumerate(basis):
+            if b != 0.0:
+                out[i] = out[i] + b * value
+    for col, a in zip(_bubble(2, u_degree - 3, length), free, strict=True):
+        for i, b in enumerate(col):
+            if b != 0.0:
+                out[i] = out[i] + b * a
+    return out
+
+
+def s_coefficients(w_extra: int, free: Sequence[Any]) -> list[Any]:
+    """Ascending coefficients of s(τ) (degree 5 + ``w_extra``) for the ``free`` coefficients c_j."""
+    length = 6 + w_extra
+    out: list[Any] = [*_QUINTIC, *([0.0] * w_extra)]
+    for col, c in zip(_bubble(3, w_extra, length), free, strict=True):
+        for i, b in enumerate(col):
+            if b != 0.0:
+                out[i] = out[i] + b * c
+    return out
+
+
+@dataclass(frozen=True)
+class _Profile:
+    """Everything the torques need along a step, at given instants (numpy or CasADi)."""
+
+    xi: Any
+    x: Any
+    s2: Any
+    d_w: Any
+    dd_w: Any
+    d_q2: Any
+    dd_q2: Any
+    dd_theta0: Any
+    tau1: Any
+    tau2: Any
+    d_q1: Any
+
+
+def _profile(
+    k: Coefficients,
+    h: Any,
+    sigma: Any,
+    duration: Any,
+    ucoef: Sequence[Any],
+    scoef: Sequence[Any],
+    tau: Any,
+    root: Callable[[Any], Any],
+) -> _Profile:
+    """The step at instants τ = t/T: w(t), x(w(t)), q2 and its derivatives, θ̈0, torques, q̇1.
+
+    ``root(y)`` is √y for y >= 0 (numpy or CasADi flavour); s2 = σ root(1 − x²).
+    """
+    ds_coef = derivative(scoef)
+    xi = horner(scoef, tau)
+    d_w = h * horner(ds_coef, tau) / duration
+    dd_w = h * horner(derivative(ds_coef), tau) / (duration * duration)
+    du = derivative(ucoef)
+    ddu = derivative(du)
+    scale = 1.0 / (2.0 * k.alpha3)
+    x = (-horner(du, xi) / h - k.alpha1) * scale
+    x_w = -horner(ddu, xi) / (h * h) * scale
+    x_ww = -horner(derivative(ddu), xi) / (h * h * h) * scale
+    s2 = sigma * root(1.0 - x * x)
+    dq2_dw = -x_w / s2
+    ddq2_dw = -(x_ww + x * dq2_dw * dq2_dw) / s2
+    d_q2 = dq2_dw * d_w
+    dd_q2 = ddq2_dw * d_w * d_w + dq2_dw * dd_w
+    dd_theta0 = base_acceleration(k, x, s2, d_w, dd_w, d_q2, dd_q2)
+    tau1, tau2 = joint_torques(k, x, s2, dd_theta0, d_w, dd_w, dd_w + dd_q2)
+    d_q1 = d_w - base_rate(k, x, d_w, d_q2)
+    return _Profile(xi, x, s2, d_w, dd_w, d_q2, dd_q2, dd_theta0, tau1, tau2, d_q1)
+
+
+def _np_root(y: Any) -> Any:
+    return np.sqrt(np.maximum(y, 0.0))
+
+
+def _ca_root(y: Any) -> Any:
+    return ca.sqrt(ca.fmax(y, 1e-12))
+
+
+# --------------------------------------------------------------------------------------------------
+# One member of a family, its exact certificate and its segment
+
+
+@dataclass(frozen=True)
+class FamilyCertificate:
+    """The exact range of x = cos q2 over the range of w a step visits.
+
+    ``w_min``, ``w_max`` [rad]: the visited range of w = θ1 (from the real roots of w'(t)), reached at
+    ``t_at_w_min``, ``t_at_w_max`` (as fractions τ = t/T); ``monotonic``: w(t) never turns back.
+    ``x_min``, ``x_max`` and where they occur (``w_at_min``, ``w_at_max``) [rad]; ``margin`` = 1 − max|x|;
+    ``satisfied``: |x| < 1 over the whole visited range (a smooth q2 exists along the motion).
+    """
+
+    x_min: float
+    x_max: float
+    w_at_min: float
+    w_at_max: float
+    w_min: float
+    w_max: float
+    tau_at_w_min: float
+    tau_at_w_max: float
+    monotonic: bool
+    exact: bool
+    satisfied: bool
+    margin: float
+
+    def as_certificate(self) -> Certificate:
+        """The same range as a :class:`~solver.certificate.Certificate` (what a plan carries)."""
+        return Certificate(
+            x_min=self.x_min,
+            x_max=self.x_max,
+            w_at_min=self.w_at_min,
+            w_at_max=self.w_at_max,
+            exact=self.exact,
+            satisfied=self.satisfied,
+            margin=self.margin,
+        )
+
+
+def _candidates(coeffs: FloatArray, lo: float, hi: float) -> FloatArray:
+    """The real parts of all roots of the polynomial ``coeffs`` (ascending) that lie in [lo, hi].
+
+    Extra candidates (real parts of complex roots) are harmless: evaluating a polynomial at more
+    points of the interval cannot hide its extremes, and near-double real roots are never lost.
+    """
+    c = np.trim_zeros(np.asarray(coeffs, dtype=float), "b")
+    if c.size <= 1:
+        return np.zeros(0)
+    roots = npoly.polyroots(c)
+    re = np.real(roots)
+    return np.asarray(re[(re >= lo) & (re <= hi) & np.isfinite(re)], dtype=float)
+
+
+@dataclass(frozen=True)
+class FamilyPath:
+    """One member: U(ξ) (``u_coefficients``, ascending in ξ) and s(τ) (``s_coefficients``, ascending
+    in τ), with ``u_free`` = (a_j) and ``w_free`` = (c_j) the free coefficients that define them.
+
+    w = ``w_in`` + ``h`` s(τ) [rad]; ``sigma`` is the elbow branch (q2 = σ acos x).
+    """
+
+    k: Coefficients
+    shape: FamilyShape
+    w_in: float
+    h: float
+    sigma: int
+    u_free: tuple[float, ...]
+    w_free: tuple[float, ...]
+    u_coefficients: tuple[float, ...]
+    s_coefficients: tuple[float, ...]
+
+    @classmethod
+    def of(
+        cls,
+        problem: SingleStepProblem,
+        shape: FamilyShape,
+        u_free: Sequence[float],
+        w_free: Sequence[float],
+        theta0_final: float,
+    ) -> FamilyPath:
+        """The member of ``shape`` with free coefficients ``u_free``, ``w_free`` ending at θ0_fin."""
+        if len(u_free) != shape.u_free or len(w_free) != shape.w_extra:
+            raise InputError(
+                "coefficients",
+                (len(u_free), len(w_free)),
+                f"family (n={shape.u_degree}, k={shape.w_extra}) needs {shape.u_free} u- and "
+                f"{shape.w_extra} w-coefficients",
+            )
+        k, h = problem.k, problem.h
+        u_fin = k.alpha0 * theta0_final + problem.u_fin_rest
+        ends = (problem.u_in, -h * problem.v_in, u_fin, -h * problem.v_fin)
+        a = tuple(float(v) for v in u_free)
+        c = tuple(float(v) for v in w_free)
+        return cls(
+            k,
+            shape,
+            problem.start.theta1,
+            h,
+            problem.sigma,
+            a,
+            c,
+            tuple(float(v) for v in u_coefficients(shape.u_degree, ends, a)),
+            tuple(float(v) for v in s_coefficients(shape.w_extra, c)),
+        )
+
+    def u(self, xi: Any) -> Any:
+        """u at ξ = (w − w_in)/h."""
+        return horner(self.u_coefficients, xi)
+
+    def x(self, xi: Any) -> Any:
+        """x = (v − α1)/(2 α3) = cos q2 at ξ (v = −du/dw)."""
+        return (-horner(derivative(self.u_coefficients), xi) / self.h - self.k.alpha1) / (2.0 * self.k.alpha3)
+
+    def s(self, tau: Any) -> Any:
+        """s(τ), so that w = w_in + h s(t/T)."""
+        return horner(self.s_coefficients, tau)
+
+    def visited(self) -> tuple[float, float, float, float]:
+        """(s_min, s_max, τ at s_min, τ at s_max) over τ ∈ [0, 1], exact from the roots of r(τ),
+        s'(τ) = τ²(1 − τ)² r(τ)."""
+        taus = np.concatenate(([0.0, 1.0], _candidates(self._reduced_rate(), 0.0, 1.0)))
+        values = np.asarray(self.s(taus), dtype=float)
+        i_lo, i_hi = int(np.argmin(values)), int(np.argmax(values))
+        return float(values[i_lo]), float(values[i_hi]), float(taus[i_lo]), float(taus[i_hi])
+
+    def _reduced_rate(self) -> FloatArray:
+        ds = np.asarray(derivative(self.s_coefficients), dtype=float)
+        quotient, _ = npoly.polydiv(ds, [0.0, 0.0, 1.0, -2.0, 1.0])
+        return np.asarray(quotient, dtype=float)
+
+    def monotonic(self) -> bool:
+        """True when w(t) never turns back (r(τ) >= 0 on (0, 1), checked between its real roots)."""
+        r = self._reduced_rate()
+        knots = np.unique(np.concatenate(([0.0, 1.0], _candidates(r, 0.0, 1.0))))
+        mids = 0.5 * (knots[1:] + knots[:-1])
+        return bool(np.all(npoly.polyval(mids, r) >= 0.0))
+
+    def certify(self) -> FamilyCertificate:
+        """The exact certificate: extrema of x over the visited range of ξ (see the module docstring)."""
+        s_lo, s_hi, tau_lo, tau_hi = self.visited()
+        ddu = np.asarray(derivative(derivative(self.u_coefficients)), dtype=float)
+        xis = np.concatenate(([s_lo, s_hi, 0.0, 1.0], _candidates(ddu, s_lo, s_hi)))
+        xs = np.asarray(self.x(xis), dtype=float)
+        finite = bool(np.all(np.isfinite(xs)))
+        i_min, i_max = int(np.argmin(xs)), int(np.argmax(xs))
+        worst = float(np.max(np.abs(xs))) if finite else math.inf
+        w_lo, w_hi = sorted((self.w_in + self.h * s_lo, self.w_in + self.h * s_hi))
+        tau_w_lo, tau_w_hi = (tau_lo, tau_hi) if self.h > 0.0 else (tau_hi, tau_lo)
+        return FamilyCertificate(
+            x_min=float(xs[i_min]),
+            x_max=float(xs[i_max]),
+            w_at_min=self.w_in + self.h * float(xis[i_min]),
+            w_at_max=self.w_in + self.h * float(xis[i_max]),
+            w_min=w_lo,
+            w_max=w_hi,
+            tau_at_w_min=tau_w_lo,
+            tau_at_w_max=tau_w_hi,
+            monotonic=self.monotonic(),
+            exact=True,
+            satisfied=finite and worst < 1.0,
+            margin=1.0 - worst,
+        )
+
+    def absolute_u(self) -> tuple[float, ...]:
+        """Coefficients of u(w), highest power first, in absolute w [rad] (like the paper's
+        [b4, b3, b2, b1, b0] for n = 4)."""
+        shift = npoly.Polynomial([-self.w_in / self.h, 1.0 / self.h])
+        composed = npoly.Polynomial(self.u_coefficients)(shift)
+        coef = np.zeros(self.shape.u_degree + 1)
+        coef[: composed.coef.size] = composed.coef
+        return tuple(float(v) for v in coef[::-1])
+
+    def absolute_w(self, duration: float) -> tuple[float, ...]:
+        """Coefficients of w(t) = w_in + h s(t/T), highest power first, t in seconds."""
+        scaled = np.array([c / duration**i for i, c in enumerate(self.s_coefficients)]) * self.h
+        scaled[0] += self.w_in
+        return tuple(float(v) for v in scaled[::-1])
+
+    @property
+    def b4(self) -> float:
+        """The coefficient of w⁴ in absolute form (for n = 4 the paper's b4)."""
+        return self.absolute_u()[-5]
+
+
+@dataclass(frozen=True)
+class FamilySegment:
+    """A step of a richer family: w = θ1 = w_in + h s(t/T), u = U(ξ), q2 = σ acos(x(ξ)).
+
+    Compatible with :class:`solver.segments.Segment`; needs a satisfied certificate.
+    """
+
+    path: FamilyPath
+    duration: float
+    theta0_end: float
+    q2_start: float
+    q2_end: float
+
+    @property
+    def kind(self) -> SegmentKind:
+        """``SegmentKind.POLYNOMIAL`` once the enum has it; until then ``SegmentKind.QUARTIC``."""
+        return SegmentKind.__members__.get("POLYNOMIAL", SegmentKind.QUARTIC)
+
+    def evaluate(self, t: FloatArray) -> Motion:
+        """The motion at local instants ``t`` in [0, duration]."""
+        p, k = self.path, self.path.k
+        t = np.asarray(t, dtype=float)
+        tau = np.clip(t / self.duration, 0.0, 1.0)
+        prof = _profile(k, p.h, float(p.sigma), self.duration, p.u_coefficients, p.s_coefficients, tau, _np_root)
+        c2 = np.clip(np.asarray(prof.x, dtype=float), -1.0, 1.0)
+        s2 = np.asarray(prof.s2, dtype=float)
+        q2 = p.sigma * np.arccos(c2)
+        theta1 = p.w_in + p.h * np.asarray(prof.xi, dtype=float)
+        theta0 = (p.u(prof.xi) - k.alpha2 * (theta1 + q2) - k.alpha3 * s2) / k.alpha0
+        return motion_from_paths(
+            k,
+            t,
+            theta0,
+            (theta1, np.asarray(prof.d_w, dtype=float), np.asarray(prof.dd_w, dtype=float)),
+            (q2, np.asarray(prof.d_q2, dtype=float), np.asarray(prof.dd_q2, dtype=float)),
+            c2,
+            s2,
+        )
+
+
+# --------------------------------------------------------------------------------------------------
+# The optimiser
+
+
+@dataclass(frozen=True)
+class FamilyStart:
+    """A warm start: free coefficients (padded with zeros to the target family) and θ0_fin [rad]."""
+
+    u_free: tuple[float, ...]
+    w_free: tuple[float, ...]
+    theta0_final: float
+
+    @classmethod
+    def from_b4(cls, problem: SingleStepProblem, b4: float, theta0_final: float) -> FamilyStart:
+        """From a paper-family step (b4, θ0_fin): a_0 = b4 h⁴, every other coefficient zero."""
+        return cls((float(b4) * problem.h**4,), (), float(theta0_final))
+
+    @classmethod
+    def from_path(cls, path: FamilyPath, theta0_final: float) -> FamilyStart:
+        """From a member of a (smaller or equal) family."""
+        return cls(path.u_free, path.w_free, float(theta0_final))
+
+    def padded(self, shape: FamilyShape) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The coefficients embedded in ``shape`` (refuses a start from a larger family)."""
+        if len(self.u_free) > shape.u_free or len(self.w_free) > shape.w_extra:
+            raise InputError("warm_start", (len(self.u_free), len(self.w_free)), "comes from a larger family")
+        u = self.u_free + (0.0,) * (shape.u_free - len(self.u_free))
+        w = self.w_free + (0.0,) * (shape.w_extra - len(self.w_free))
+        return u, w
+
+
+@dataclass(frozen=True)
+class FamilyOutcome:
+    """Result of :func:`optimise_family`.
+
+    ``cost`` is the objective on the NLP's grid (∫(τ1² + τ2²) dt [N² m² s]; for min_peak_torque the
+    largest |τi|/reference, for min_time the largest |τi|/limit or (rate/limit)² at the given duration).
+    ``duration`` is the shortest one for ``min_time``. ``kept_warm_start``: IPOPT's point was worse
+    than the warm start (a member of this family too), so the warm start was kept.
+    """
+
+    status: PlanStatus
+    detail: str
+    shape: FamilyShape
+    theta0_final: float
+    duration: float
+    cost: float
+    path: FamilyPath | None
+    certificate: FamilyCertificate | None
+    stats: SolverStats
+    kept_warm_start: bool = False
+
+    @property
+    def success(self) -> bool:
+        """True when the status is OK (then ``path`` and ``certificate`` are set)."""
+        return self.status is PlanStatus.OK and self.path is not None
+
+    def segment(self, q2_start: float, q2_end: float) -> FamilySegment:
+        """The step as an evaluable segment (only for a successful outcome)."""
+        if self.path is None:
+            raise ValueError("no path: the optimisation did not succeed")
+        return FamilySegment(self.path, self.duration, self.theta0_final, q2_start, q2_end)
+
+
+@dataclass(frozen=True)
+class _Structure:
+    shape: FamilyShape
+    objective: Objective
+    torque_limits: bool
+    rate_limits: bool
+    grid: int
+    time_grid: int
+
+
+def _simpson(n: int) -> FloatArray:
+    """Composite Simpson weights on n (odd) uniform points of [0, 1]; trapezoid if n is even."""
+    w = np.ones(n)
+    if n % 2 == 1 and n >= 3:
+        w[1:-1:2], w[2:-1:2] = 4.0, 2.0
+        return np.asarray(w / (3.0 * (n - 1)), dtype=float)
+    w[0] = w[-1] = 0.5
+    return np.asarray(w / (n - 1), dtype=float)
+
+
+class _Nlp:
+    """One cached IPOPT solver per structure, its profile function and a lock (one user at a time).
+
+    Variables: z = (a / a_scale (n − 3), c / W_SCALE (k), θ0_fin, P (epigraph value)).
+    """
+
+    def __init__(self, key: _Structure, settings: SolverSettings) -> None:
+        self.key = key
+        self.lock = threading.Lock()
+        shape = key.shape
+        self.n_z = shape.u_free + shape.w_extra + 2
+        z = ca.SX.sym("z", self.n_z)
+        p = ca.SX.sym("p", _N_PARAMS)
+        prof, xs, cost_sq = _symbolic(key, z, p)
+        tau1, tau2, rate1, rate2 = prof.tau1, prof.tau2, prof.d_q1, prof.d_q2
+        tref1, tref2, rref1, rref2, tlim1, tlim2, rlim1, rlim2 = (p[14 + i] for i in range(8))
+        epi = z[self.n_z - 1]
+        upper = p[13]
+        g: list[Any] = [xs - upper, -xs - upper]  # <= 0
+        obj: Any
+        if key.objective is Objective.MIN_TORQUE_SQUARED:
+            obj = cost_sq
+            grid_cost = cost_sq
+        else:
+            obj = epi
+            if key.objective is Objective.MIN_TIME:
+                terms = [ca.fabs(tau1) / tlim1, ca.fabs(tau2) / tlim2]
+                g += [tau1 / tlim1 - epi, -tau1 / tlim1 - epi, tau2 / tlim2 - epi, -tau2 / tlim2 - epi]
+                if key.rate_limits:
+                    g += [(rate1 / rlim1) ** 2 - epi, (rate2 / rlim2) ** 2 - epi]
+                    terms += [(rate1 / rlim1) ** 2, (rate2 / rlim2) ** 2]
+            else:
+                terms = [ca.fabs(tau1) / tref1, ca.fabs(tau2) / tref2]
+                g += [tau1 / tref1 - epi, -tau1 / tref1 - epi, tau2 / tref2 - epi, -tau2 / tref2 - epi]
+            grid_cost = ca.mmax(ca.vertcat(*terms))
+        if key.objective is not Objective.MIN_TIME:
+            if key.torque_limits:
+                g += [ca.fabs(tau1) / tlim1 - 1.0, ca.fabs(tau2) / tlim2 - 1.0]
+            if key.rate_limits:
+                g += [ca.fabs(rate1) / rlim1 - 1.0, ca.fabs(rate2) / rlim2 - 1.0]
+        gg = ca.vertcat(*g)
+        self.solver = ca.nlpsol(
+            f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}",
+            "ipopt",
+            {"x": z, "p": p, "f": obj, "g": gg},
+            settings.ipopt_options(),
+        )
+        # grid cost, max constraint value, and the profiles for the epigraph start
+        self.check = ca.Function("check", [z, p], [grid_cost, ca.mmax(gg)])
+        self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
+
+
+def _symbolic(key: _Structure, z: Any, p: Any) -> tuple[_Profile, Any, Any]:
+    """Symbolic profile on the time grid, x on the constraint grid, and ∫(τ1² + τ2²) dt."""
+    shape = key.shape
+    k = Coefficients(p[0], p[1], p[2], p[3], 0.0, 0.0, 0.0, 0.0, 0.0)
+    _w_in, h, u_in, v_in, v_fin, u_fin_rest, sigma, a_scale, duration = (p[4 + i] for i in range(9))
+    a = [z[i] * a_scale for i in range(shape.u_free)]
+    c = [z[shape.u_free + j] * _W_SCALE for j in range(shape.w_extra)]
+    theta0_final = z[shape.u_free + shape.w_extra]
+    u_fin = k.alpha0 * theta0_final + u_fin_rest
+    ucoef = u_coefficients(shape.u_degree, (u_in, -h * v_in, u_fin, -h * v_fin), a)
+    scoef = s_coefficients(shape.w_extra, c)
+    tau = ca.DM(np.linspace(0.0, 1.0, key.time_grid))
+    prof = _profile(k, h, sigma, duration, ucoef, scoef, tau, _ca_root)
+    cost_sq = duration * ca.dot(ca.DM(_simpson(key.time_grid)), prof.tau1 * prof.tau1 + prof.tau2 * prof.tau2)
+    fixed = ca.DM(np.arange(1, key.grid + 1) / (key.grid + 1))
+    xi_all = ca.vertcat(fixed, prof.xi[1:-1])
+    du = derivative(ucoef)
+    xs = (-horner(du, xi_all) / h - k.alpha1) / (2.0 * k.alpha3)
+    return prof, xs, cost_sq
+
+
+_builds = 0
+
+
+def family_solver_builds() -> int:
+    """How many family NLPs have been built in this process (a solver is never built per request)."""
+    return _builds
+
+
+@lru_cache(maxsize=256)
+def _nlp(key: _Structure, settings: SolverSettings) -> _Nlp:
+    global _builds
+    _builds += 1
+    return _Nlp(key, settings)
+
+
+_OK = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+_LIMIT = {"Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"}
+
+
+def _a_scale(problem: SingleStepProblem) -> float:
+    """Scale of the u-coefficients: a unit change of a_j / a_scale moves x by order one."""
+    return 2.0 * problem.k.alpha3 * abs(problem.h) * 5.0
+
+
+def optimise_family(
+    problem: SingleStepProblem,
+    shape: FamilyShape,
+    *,
+    objective: Objective,
+    warm: FamilyStart,
+    limits: Limits,
+    duration: float,
+    window: AttitudeWindow | None = None,
+    settings: SolverSettings | None = None,
+) -> FamilyOutcome:
+    """Choose every free coefficient of ``shape`` (and θ0_fin within ``window`` when given) for
+    ``objective``, starting from ``warm``.
+
+    ``problem`` must be a regular single step (no singular end, same elbow sign, θ1 moving); the
+    planner's structural checks come first. The result carries the exact certificate; a solution
+    that fails it is not a success. When IPOPT ends worse than the warm start (a local minimum), the
+    warm start is kept, so a larger family never returns a worse step than the one it started from.
+    """
+    settings = settings if settings is not None else SolverSettings()
+    if objective is Objective.FIXED_B4:
+        raise InputError("objective", objective.value, "the richer families optimise every coefficient")
+    if objective is Objective.MIN_TIME and limits.torque is None:
+        raise InputError("limits.torque", None, "objective min_time needs torque limits")
+    structure = problem.structure()
+    if not structure.ok:
+        return _failed(structure.status, structure.detail, shape, warm, duration)
+    if problem.singular_start or problem.singular_end:
+        which = "start" if problem.singular_start else "goal"
+        return _failed(PlanStatus.SINGULAR_ENDPOINT, f"q2 is 0 or π at the {which}", shape, warm, duration)
+    key = _Structure(
+        shape=shape,
+        objective=objective,
+        torque_limits=limits.torque is not None,
+        rate_limits=limits.joint_rate is not None,
+        grid=settings.grid,
+        time_grid=settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1,
+    )
+    nlp = _nlp(key, settings)
+    k = problem.k
+    a_scale = _a_scale(problem)
+    ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
+    margin = min(settings.margin, 0.5 * (1.0 - ends))
+    tref = limits.torque if limits.torque is not None else (1.0, 1.0)
+    rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
+    safe = 1.0 - LIMIT_SAFETY
+    params = [
+        k.alpha0, k.alpha1, k.alpha2, k.alpha3,
+        problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
+        float(problem.sigma), a_scale, duration,
+        1.0 - margin,
+        tref[0], tref[1], rlim[0], rlim[1], tref[0] * safe, tref[1] * safe, rlim[0] * safe, rlim[1] * safe,
+    ]  # fmt: skip
+    if window is None:
+        t_lo = t_hi = problem.goal.theta0
+    else:
+        t_lo, t_hi = window.lo, window.hi
+    u0, w0 = warm.padded(shape)
+    theta_start = min(max(warm.theta0_final, t_lo), t_hi)
+    z0 = [*(a / a_scale for a in u0), *(c / _W_SCALE for c in w0), theta_start, 0.0]
+    lbx = [-ca.inf] * (nlp.n_z - 2) + [t_lo, 0.0]
+    ubx = [ca.inf] * (nlp.n_z - 2) + [t_hi, ca.inf]
+    with nlp.lock:
+        tau0, rate0 = nlp.profile(z0, params)
+        z0[-1] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
+        cost0, gmax0 = (float(v) for v in nlp.check(z0, params))
+        began = time.perf_counter()
+        sol = nlp.solver(x0=z0, p=params, lbx=lbx, ubx=ubx, ubg=0.0)
+        elapsed = time.perf_counter() - began
+        stats = nlp.solver.stats()
+        z = np.asarray(sol["x"], dtype=float).ravel()
+        cost, gmax = (float(v) for v in nlp.check(z, params))
+    status_name = str(stats.get("return_status", "unknown"))
+    solver_stats = SolverStats("ipopt", status_name, int(stats.get("iter_count", 0)), elapsed)
+    kept = False
+    if status_name in _OK and np.all(np.isfinite(z)) and gmax0 <= 1e-9 and cost0 < cost * (1.0 - _KEEP_TOL):
+        z, cost, kept = np.asarray(z0, dtype=float), cost0, True
+    path = _path_of(problem, shape, z, a_scale)
+    theta0_final = float(z[nlp.n_z - 2])
+    if status_name in _LIMIT:
+        return FamilyOutcome(PlanStatus.SOLVER_TIMEOUT, f"IPOPT stopped: {status_name}", shape, theta0_final,
+                             duration, cost, None, None, solver_stats)  # fmt: skip
+    if status_name not in _OK or not np.all(np.isfinite(z)) or gmax > 1e-6:
+        status = PlanStatus.SOLVER_FAILED
+        if status_name == "Infeasible_Problem_Detected":
+            status = PlanStatus.LIMITS_INFEASIBLE if (limits.torque or limits.joint_rate) else (
+                PlanStatus.NO_SINGLE_STEP_SOLUTION)  # fmt: skip
+        return FamilyOutcome(status, f"IPOPT: {status_name}", shape, theta0_final, duration, cost, None, None,
+                             solver_stats)  # fmt: skip
+    cert = path.certify()
+    if not cert.satisfied:
+        return FamilyOutcome(
+            PlanStatus.SOLVER_FAILED,
+            f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}] over "
+            f"θ1 in [{math.degrees(cert.w_min):.6g}°, {math.degrees(cert.w_max):.6g}°])",
+            shape, theta0_final, duration, cost, None, cert, solver_stats,
+        )  # fmt: skip
+    final_duration = duration
+    if objective is Objective.MIN_TIME:
+        seg = FamilySegment(path, duration, theta0_final, problem.q2_in, problem.q2_fin)
+        final_duration = _shortest_duration(seg, duration, limits)
+    detail = "kept the warm start (IPOPT ended at a worse local minimum)" if kept else ""
+    return FamilyOutcome(PlanStatus.OK, detail, shape, theta0_final, final_duration, cost, path, cert,
+                         solver_stats, kept)  # fmt: skip
+
+
+def _path_of(problem: SingleStepProblem, shape: FamilyShape, z: FloatArray, a_scale: float) -> FamilyPath:
+    a = [float(z[i]) * a_scale for i in range(shape.u_free)]
+    c = [float(z[shape.u_free + j]) * _W_SCALE for j in range(shape.w_extra)]
+    return FamilyPath.of(problem, shape, a, c, float(z[shape.u_free + shape.w_extra]))
+
+
+def _failed(
+    status: PlanStatus, detail: str, shape: FamilyShape, warm: FamilyStart, duration: float
+) -> FamilyOutcome:
+    return FamilyOutcome(status, detail, shape, warm.theta0_final, duration, math.nan, None, None, SolverStats())
+
+
+def _epigraph_start(
+    objective: Objective,
+    tau: FloatArray,
+    rate: FloatArray,
+    tref: tuple[float, float],
+    rlim: tuple[float, float],
+    rate_limits: bool,
+) -> float:
+    n = tau.shape[0] // 2
+    peak = max(float(np.max(np.abs(tau[:n]))) / tref[0], float(np.max(np.abs(tau[n:]))) / tref[1])
+    if objective is Objective.MIN_TIME and rate_limits:
+        peak = max(peak, (float(np.max(np.abs(rate[:n]))) / rlim[0]) ** 2,
+                   (float(np.max(np.abs(rate[n:]))) / rlim[1]) ** 2)  # fmt: skip
+    return peak * 1.01 + 1e-9
+
+
+def _shortest_duration(segment: FamilySegment, duration: float, limits: Limits) -> float:
+    """Shortest duration of the path under the limits (method.md fact 5: torques scale as 1/T²,
+    rates as 1/T, and the path does not depend on T)."""
+    peaks_tau, peaks_rate = Trajectory((segment,)).peaks()
+    factor = 0.0
+    if limits.torque is not None:
+        factor = max(factor, *(math.sqrt(peaks_tau[i] / limits.torque[i]) for i in range(2)))
+    if limits.joint_rate is not None:
+        factor = max(factor, *(peaks_rate[i] / limits.joint_rate[i] for i in range(2)))
+    return duration * factor if factor > 0.0 else duration
+
+
+# --------------------------------------------------------------------------------------------------
+# Plans
+
+
+def build_family_plan(
+    problem: SingleStepProblem, outcome: FamilyOutcome, samples: int, bounds: BaseRotationBounds
+) -> PlanResult:
+    """The plan of a successful outcome (like :meth:`SingleStepProblem.build`): one segment, sampled.
+
+    ``coefficients`` are those of u(w) (highest power first, absolute w); ``b4`` is set for n = 4.
+    """
+    if not outcome.success or outcome.path is None or outcome.certificate is None:
+        return PlanResult(outcome.status, f"{outcome.status.message}: {outcome.detail}", bounds,
+                          certificate=None if outcome.certificate is None else outcome.certificate.as_certificate(),
+                          solver=outcome.stats)  # fmt: skip
+    segment = outcome.segment(problem.q2_in, problem.q2_fin)
+    trajectory = Trajectory((segment,))
+    peak_torque, peak_rate = trajectory.peaks()
+    cert = outcome.certificate.as_certificate()
+    coefficients = outcome.path.absolute_u()
+    plan = Plan(
+        method=Method.SINGLE_STEP,
+        start=problem.start,
+        goal=JointConfig(outcome.theta0_final, problem.goal.theta1, problem.goal.theta2),
+        trajectory=trajectory,
+        samples=trajectory.sample(samples),
+        certificate=cert,
+        peak_torque=peak_torque,
+        peak_joint_rate=peak_rate,
+        b4=coefficients[0] if outcome.shape.u_degree == 4 else None,
+        coefficients=coefficients,
+    )
+    return PlanResult(PlanStatus.OK, PlanStatus.OK.message, bounds, plan=plan, certificate=cert, solver=outcome.stats)
+
+
+def plan_family(
+    system: System,
+    start: Configuration,
+    goal: Configuration,
+    *,
+    shape: FamilyShape,
+    objective: Objective = Objective.MIN_TORQUE_SQUARED,
+    duration: float = 10.0,
+    limits: Limits | None = None,
+    goal_attitude: AttitudeWindow | None = None,
+    samples: int = 201,
+    settings: SolverSettings | None = None,
+) -> tuple[PlanResult, FamilyOutcome | None]:
+    """One single step of the family ``shape``, end to end: endpoints → feasibility LP → paper-family
+    optimum (the warm start) → family optimum → plan. Returns the plan result and the outcome (None
+    when no warm start exists). Outside bounds, the result says so and nothing is solved."""
+    duration = check_duration(duration)
+    samples = check_samples(samples)
+    limits = limits if limits is not None else Limits()
+    settings = settings if settings is not None else SolverSettings()
+    s, g = resolve_endpoints(system, start, goal)
+    bounds = base_rotation_bounds(system, s, g)
+    if goal_attitude is None:
+        check = bounds.check(g.theta0 - s.theta0)
+        if not check.within:
+            return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds), None
+    problem = SingleStepProblem(system, s, g)
+    feas = single_step_range(system, s, g, goal_attitude, settings)
+    if not feas.feasible or feas.centre is None:
+        status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
+        return PlanResult(status, f"{status.message}: {feas.detail}", bounds), None
+    paper_objective = objective
+    paper = optimise_single_step(
+        problem,
+        objective=paper_objective,
+        window=goal_attitude,
+        theta_range=feas.theta0_final_range,
+        start_point=feas.centre,
+        limits=limits,
+        duration=duration,
+        fixed_b4=None,
+        settings=settings,
+    )
+    b4, theta0_final = (paper.b4, paper.theta0_final) if paper.status is PlanStatus.OK else feas.centre
+    warm = FamilyStart.from_b4(problem, b4, theta0_final)
+    outcome = optimise_family(
+        problem,
+        shape,
+        objective=objective,
+        warm=warm,
+        limits=limits,
+        duration=duration,
+        window=goal_attitude,
+        settings=settings,
+    )
+    result = build_family_plan(problem, outcome, samples, bounds)
+    if result.success and result.plan is not None:
+        broken = _limits_broken(limits, result.plan.peak_torque, result.plan.peak_joint_rate)
+        if broken:
+            result = PlanResult(PlanStatus.LIMITS_INFEASIBLE, f"{PlanStatus.LIMITS_INFEASIBLE.message}: {broken}",
+                                bounds, None, result.certificate, result.solver)  # fmt: skip
+    return result, outcome
+
+
+def _limits_broken(limits: Limits, peak_torque: tuple[float, float], peak_rate: tuple[float, float]) -> str:
+    out = []
+    for name, lim, peak in (("τ", limits.torque, peak_torque), ("q̇", limits.joint_rate, peak_rate)):
+        if lim is None:
+            continue
+        for i in range(2):
+            if peak[i] > lim[i] * (1.0 + 1e-6):
+                out.append(f"peak |{name}{i + 1}| = {peak[i]:.6g} > {lim[i]:.6g}")
+    return "; ".join(out)
