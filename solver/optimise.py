@@ -26,6 +26,7 @@ from solver.model import Coefficients
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
+from solver.segments import QuarticSegment, Trajectory
 from solver.single_step import SingleStepProblem
 
 __all__ = ["OptimiseOutcome", "optimise_single_step", "solver_builds"]
@@ -265,7 +266,8 @@ def optimise_single_step(
         if cert.satisfied:
             final_duration = duration
             if objective is Objective.MIN_TIME:
-                final_duration = _shortest_duration(problem, b4, theta0_final, duration, limits)
+                step = Trajectory((problem.segment(b4, theta0_final, duration),))
+                final_duration = step.shortest_duration(limits.torque, limits.joint_rate)
             return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, solver_stats)
         margin = 10.0 * margin + 1e-3
         z0 = [
@@ -289,8 +291,6 @@ def _refined_grid(
 ) -> np.ndarray[Any, np.dtype[np.float64]]:
     """n instants in [0, 1]: a uniform grid on 2/3 of them, the rest on the largest local maxima of
     |τ_j|/ref_j (and of the rates when they are limited) of the step (b4, θ0_fin), three per peak."""
-    from solver.segments import QuarticSegment
-
     seg = problem.segment(b4, theta0_final, 1.0)
     if not isinstance(seg, QuarticSegment):
         return np.linspace(0.0, 1.0, n)
@@ -333,19 +333,3 @@ def _epigraph_start(
         peak = max(peak, (float(np.max(np.abs(rate[:n]))) / rlim[0]) ** 4,
                    (float(np.max(np.abs(rate[n:]))) / rlim[1]) ** 4)  # fmt: skip
     return peak * 1.01 + 1e-9
-
-
-def _shortest_duration(
-    problem: SingleStepProblem, b4: float, theta0_final: float, duration: float, limits: Limits
-) -> float:
-    """The exact shortest duration of the path (b4, θ0_fin) under the limits (method.md fact 5):
-    torques scale as 1/T², rates as 1/T, so T = T0·max(√(peak τ/τmax), peak q̇/q̇max) at T0."""
-    from solver.segments import Trajectory
-
-    peaks_tau, peaks_rate = Trajectory((problem.segment(b4, theta0_final, duration),)).peaks()
-    factor = 0.0
-    if limits.torque is not None:
-        factor = max(factor, *(math.sqrt(peaks_tau[i] / limits.torque[i]) for i in range(2)))
-    if limits.joint_rate is not None:
-        factor = max(factor, *(peaks_rate[i] / limits.joint_rate[i] for i in range(2)))
-    return duration * factor if factor > 0.0 else duration

@@ -19,6 +19,7 @@ from solver.model import System
 from solver.optimise import optimise_single_step
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import Method, PlanResult, PlanStatus
+from solver.segments import Trajectory
 from solver.single_step import SingleStepProblem, check_duration, check_finite, check_samples
 from solver.three_step import plan_three_step_optimised
 
@@ -132,9 +133,13 @@ class PlanningProblem:
             if status is PlanStatus.OUTSIDE_BOUNDS:
                 status = PlanStatus.NO_SINGLE_STEP_SOLUTION
             return PlanResult(status, f"{status.message}: {feas.detail}", bounds)
-        if problem.degenerate:
+        if problem.degenerate:  # q2 held at 0 or π: the one step there is (b4 = 0), no optimisation
             b4, theta0_final = feas.centre
-            result = problem.build(b4, theta0_final, self.duration, self.samples, bounds)
+            duration = self.duration
+            if self.objective is Objective.MIN_TIME:
+                step = Trajectory((problem.segment(b4, theta0_final, self.duration),))
+                duration = step.shortest_duration(self.limits.torque, self.limits.joint_rate)
+            result = problem.build(b4, theta0_final, duration, self.samples, bounds)
             return self._check_limits(result)
         outcome = optimise_single_step(
             problem,

@@ -260,6 +260,23 @@ class Trajectory:
             total += float(simpson(m.tau1**2 + m.tau2**2, x=m.t))
         return total
 
+    def shortest_duration(
+        self, torque: tuple[float, float] | None, joint_rate: tuple[float, float] | None
+    ) -> float:
+        """The shortest duration [s] of this path under |τ_j| <= torque_j and |q̇_j| <= joint_rate_j.
+
+        The path does not depend on the duration (method.md fact 5): torques scale as 1/T², rates as
+        1/T, so T* = T·max_j(√(peak τ_j / τmax_j), peak q̇_j / q̇max_j). Returns the current duration if
+        no limit is given or the path does not move.
+        """
+        peak_tau, peak_rate = self.peaks()
+        factor = 0.0
+        if torque is not None:
+            factor = max(factor, *(math.sqrt(peak_tau[j] / torque[j]) for j in range(2)))
+        if joint_rate is not None:
+            factor = max(factor, *(peak_rate[j] / joint_rate[j] for j in range(2)))
+        return self.duration * factor if factor > 0.0 else self.duration
+
     def peaks(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """(peak |τ1|, |τ2|) [N m] and (peak |q̇1|, |q̇2|) [rad/s] on a dense grid of each segment."""
         tau = [0.0, 0.0]
