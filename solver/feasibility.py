@@ -68,40 +68,32 @@ class PolygonMap:
 
     def __init__(self, grid: int) -> None:
         self.grid = grid
-        self.a = cp.Parameter(grid)
-        self.b = cp.Parameter(grid)
-        self.upper = cp.Parameter(grid)  # 1 − m − C
-        self.lower = cp.Parameter(grid)  # −1 + m − C
-        self.upper_fixed = cp.Parameter(grid)  # 1 − m − C − B θ_fix
-        self.lower_fixed = cp.Parameter(grid)  # −1 + m − C − B θ_fix
-        self.t_lo = cp.Parameter()
-        self.t_hi = cp.Parameter()
-        self.norm = cp.Parameter(grid, nonneg=True)
-        self.abs_a = cp.Parameter(grid, nonneg=True)
+        # Two Parameters (fewer value assignments per request): the rows, and the θ window.
+        # rows: A, B (scaled), 1 − m − C, −1 + m − C, the same minus B θ_fix, ‖(A, B)‖, |A|.
+        self.rows = cp.Parameter((8, grid))
+        self.window = cp.Parameter(2)
+        a, b, upper, lower = self.rows[0], self.rows[1], self.rows[2], self.rows[3]
+        upper_fixed, lower_fixed, norm, abs_a = self.rows[4], self.rows[5], self.rows[6], self.rows[7]
+        t_lo, t_hi = self.window[0], self.window[1]
         self.beta = cp.Variable(6)
         self.theta = cp.Variable(3)
         self.radius = cp.Variable(2)
         beta, theta, radius = self.beta, self.theta, self.radius
-        cons: list[cp.Constraint] = []
+        window_cons: list[cp.Constraint] = [radius >= 0.0]
         for i in range(3):  # blocks 0, 1: min / max θ; block 2: Chebyshev centre of the polygon
-            x = cp.multiply(self.a, beta[i]) + cp.multiply(self.b, theta[i])
-            pad = cp.multiply(self.norm, radius[0]) if i == 2 else 0.0
+            x = cp.multiply(a, beta[i]) + cp.multiply(b, theta[i])
+            pad = cp.multiply(norm, radius[0]) if i == 2 else 0.0
             r = radius[0] if i == 2 else 0.0
-            cons += [
-                x + pad <= self.upper,
-                x - pad >= self.lower,
-                theta[i] + r <= self.t_hi,
-                theta[i] - r >= self.t_lo,
-            ]
+            window_cons += [x + pad <= upper, x - pad >= lower, theta[i] + r <= t_hi, theta[i] - r >= t_lo]
+        fixed_cons: list[cp.Constraint] = []
         for i in range(3, 6):  # blocks 3, 4: min / max b4 at θ_fix; block 5: centre of that interval
-            x = cp.multiply(self.a, beta[i])
-            pad = cp.multiply(self.abs_a, radius[1]) if i == 5 else 0.0
-            cons += [x + pad <= self.upper_fixed, x - pad >= self.lower_fixed]
-        cons += [radius >= 0.0]
-        window_cons = [c for c in cons if not _mentions_fixed(c, self)]
+            x = cp.multiply(a, beta[i])
+            pad = cp.multiply(abs_a, radius[1]) if i == 5 else 0.0
+            fixed_cons += [x + pad <= upper_fixed, x - pad >= lower_fixed]
         self.window_lp = cp.Problem(cp.Minimize(theta[0] - theta[1] - radius[0]), window_cons)
         self.fixed_lp = cp.Problem(
-            cp.Minimize(theta[0] - theta[1] - radius[0] + beta[3] - beta[4] - radius[1]), cons
+            cp.Minimize(theta[0] - theta[1] - radius[0] + beta[3] - beta[4] - radius[1]),
+            window_cons + fixed_cons,
         )
         self.scale_a = 1.0
         self.scale_b = 1.0
@@ -118,18 +110,22 @@ class PolygonMap:
         self.scale_a = float(np.max(np.abs(a))) or 1.0
         self.scale_b = float(np.max(np.abs(b))) or 1.0
         an, bn = a / self.scale_a, b / self.scale_b
-        self.a.value = an
-        self.b.value = bn
-        self.upper.value = 1.0 - m - c
-        self.lower.value = -1.0 + m - c
         self.theta_fix = problem.goal.theta0
-        self.upper_fixed.value = 1.0 - m - c - b * self.theta_fix
-        self.lower_fixed.value = -1.0 + m - c - b * self.theta_fix
-        self.norm.value = np.hypot(an, bn)
-        self.abs_a.value = np.abs(an)
+        fix = b * self.theta_fix
+        self.rows.value = np.vstack(
+            (
+                an,
+                bn,
+                1.0 - m - c,
+                -1.0 + m - c,
+                1.0 - m - c - fix,
+                -1.0 + m - c - fix,
+                np.hypot(an, bn),
+                np.abs(an),
+            )
+        )
         lo, hi = max(window.lo, -_THETA_BIG), min(window.hi, _THETA_BIG)
-        self.t_lo.value = lo * self.scale_b
-        self.t_hi.value = hi * self.scale_b
+        self.window.value = np.array([lo * self.scale_b, hi * self.scale_b])
 
     def solve(self, fixed: bool) -> LPStatus:
         """Solve the window or the fixed LP; an empty polygon or a solver failure is a status."""
@@ -160,11 +156,6 @@ class PolygonMap:
         if fixed:
             return float(b[5]), self.theta_fix
         return float(b[2]), float(np.asarray(self.theta.value)[2]) / self.scale_b
-
-
-def _mentions_fixed(constraint: cp.Constraint, pm: PolygonMap) -> bool:
-    ids = {p.id for p in constraint.parameters()}
-    return pm.upper_fixed.id in ids or pm.lower_fixed.id in ids
 
 
 _local = threading.local()
