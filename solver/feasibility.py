@@ -198,8 +198,12 @@ def single_step_range(
     goal: JointConfig,
     window: AttitudeWindow | None,
     settings: SolverSettings,
+    exact_b4: bool = True,
 ) -> SingleStepRange:
-    """The feasibility map of single steps for resolved endpoints; ``window`` None fixes θ0_fin."""
+    """The feasibility map of single steps for resolved endpoints; ``window`` None fixes θ0_fin.
+
+    ``exact_b4`` False reports the LP's (grid) b4 interval instead of the exact one (the planner
+    needs only the interior point)."""
     problem = SingleStepProblem(system, start, goal)
     structure = problem.structure()
     if not structure.ok:
@@ -234,7 +238,7 @@ def single_step_range(
     pm.load(problem, settings.margin, window if window is not None else AttitudeWindow.free())
     if window is None and pm.solve(fixed=True) is LPStatus.OPTIMAL:
         centre = pm.centre(fixed=True)
-        exact = problem.exact_b4_interval(goal.theta0, centre[0])
+        exact = problem.exact_b4_interval(goal.theta0, centre[0]) if exact_b4 else None
         b4_range = pm.b4_range() if exact is None else exact
         return SingleStepRange(True, PlanStatus.OK, "", pm.theta_range(), b4_range, centre)
     status = pm.solve(fixed=False)

@@ -127,7 +127,7 @@ class PlanningProblem:
                 theta0_final = problem.locked_theta0_final
             result = problem.build(self.b4, theta0_final, self.duration, self.samples, bounds)
             return self._check_limits(result)
-        feas = single_step_range(self.system, start, goal, self.goal_attitude, self.settings)
+        feas = single_step_range(self.system, start, goal, self.goal_attitude, self.settings, exact_b4=False)
         if not feas.feasible or feas.centre is None:
             status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
             if status is PlanStatus.OUTSIDE_BOUNDS:
