@@ -92,6 +92,20 @@ class SolverSettings:
     max_cpu_time: float = 2.0
     tol: float = 1e-10
 
+    def __post_init__(self) -> None:
+        rules = [
+            ("margin", 0.0 <= self.margin < 0.5, "must be in [0, 0.5)"),
+            ("grid", isinstance(self.grid, int) and 3 <= self.grid <= 10_000, "must be an integer in [3, 10000]"),
+            ("time_grid", isinstance(self.time_grid, int) and 7 <= self.time_grid <= 10_000,
+             "must be an integer in [7, 10000]"),
+            ("max_iter", isinstance(self.max_iter, int) and self.max_iter >= 1, "must be an integer >= 1"),
+            ("max_cpu_time", math.isfinite(self.max_cpu_time) and self.max_cpu_time > 0.0, "must be > 0 s"),
+            ("tol", math.isfinite(self.tol) and self.tol > 0.0, "must be > 0"),
+        ]  # fmt: skip
+        for name, ok, rule in rules:
+            if not ok:
+                raise InputError(f"settings.{name}", getattr(self, name), rule)
+
     def ipopt_options(self) -> dict[str, Any]:
         """The options dictionary for ``casadi.nlpsol(..., "ipopt", ...)``."""
         return {
