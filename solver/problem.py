@@ -95,7 +95,8 @@ class SolverSettings:
     def __post_init__(self) -> None:
         rules = [
             ("margin", 0.0 <= self.margin < 0.5, "must be in [0, 0.5)"),
-            ("grid", isinstance(self.grid, int) and 3 <= self.grid <= 10_000, "must be an integer in [3, 10000]"),
+            ("grid", isinstance(self.grid, int) and 3 <= self.grid <= 10_000,
+             "must be an integer in [3, 10000]"),
             ("time_grid", isinstance(self.time_grid, int) and 7 <= self.time_grid <= 10_000,
              "must be an integer in [7, 10000]"),
             ("max_iter", isinstance(self.max_iter, int) and self.max_iter >= 1, "must be an integer >= 1"),
