@@ -13,7 +13,6 @@ import math
 import threading
 import time
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
 import casadi as ca
@@ -148,11 +147,20 @@ def solver_builds() -> int:
     return _builds
 
 
-@lru_cache(maxsize=64)
+_cache: dict[tuple[_Structure, SolverSettings], _Nlp] = {}
+_cache_lock = threading.Lock()
+
+
 def _nlp(key: _Structure, settings: SolverSettings) -> _Nlp:
+    """The cached NLP for this structure and settings, built on first use (once, even under threads)."""
     global _builds
-    _builds += 1
-    return _Nlp(key, settings)
+    with _cache_lock:
+        nlp = _cache.get((key, settings))
+        if nlp is None:
+            _builds += 1
+            nlp = _Nlp(key, settings)
+            _cache[(key, settings)] = nlp
+        return nlp
 
 
 _OK = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
