@@ -102,7 +102,7 @@ def inverse_kinematics(system: System, config: EndEffectorConfig, field: str = "
     theta0 = _finite(f"{field}.theta0", config.theta0)
     x = _finite(f"{field}.x", config.x)
     y = _finite(f"{field}.y", config.y)
-    if config.elbow not in (1, -1):
+    if isinstance(config.elbow, bool) or config.elbow not in (1, -1):
         raise InputError(f"{field}.elbow", config.elbow, "must be +1 (q2 >= 0) or -1 (q2 <= 0)")
     k = system.coefficients
     radius = math.hypot(x, y)

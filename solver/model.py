@@ -121,6 +121,14 @@ class System:
                 (coeffs.b, coeffs.c),
                 "the arm must have non-zero reach: b and c (eq. 4) must both be > 0 m",
             )
+        if coeffs.alpha3 <= 0.0:
+            field = "bodies[2].l" if checked[2].l == 0.0 else "bodies[1].l"
+            raise InputError(
+                field,
+                (self.bodies[2] if field == "bodies[2].l" else self.bodies[1]).l,
+                "the coupling α3 (A.2) must be > 0: link 2's CM must be offset from joint 2 (l2 > 0) and "
+                "joint 2 from the base CM (l1 + r1 > 0); the transform divides by α3",
+            )
 
     @classmethod
     def table1(cls) -> System:

@@ -45,6 +45,9 @@ class Motion:
     @classmethod
     def concatenate(cls, parts: list[Motion]) -> Motion:
         """Join motions sampled on consecutive time ranges."""
+        if not parts:
+            empty = np.zeros(0)
+            return cls(**{f.name: empty for f in fields(cls)})
         return cls(**{f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(cls)})
 
     def __len__(self) -> int:

@@ -85,6 +85,7 @@ class QuarticSegment:
     theta0_end: float
     q2_start: float
     q2_end: float
+    theta0_start: float
 
     @property
     def kind(self) -> SegmentKind:
@@ -103,7 +104,11 @@ class QuarticSegment:
         dq2_dw = -dx / s2
         ddq2_dw = -(ddx + c2 * dq2_dw * dq2_dw) / s2
         theta1 = p.w_in + omega
-        theta0 = (p.u(omega) - k.alpha2 * (theta1 + q2) - k.alpha3 * s2) / k.alpha0
+        # θ0 = (u − α2 θ2 − α3 sin q2)/α0, written relative to the start so that no large terms cancel.
+        du = p.u(omega) - p.shifted[4]
+        theta0 = self.theta0_start + (
+            du - k.alpha2 * (omega + q2 - self.q2_start) - k.alpha3 * (s2 - math.sin(self.q2_start))
+        ) / k.alpha0
         return motion_from_paths(
             k,
             np.asarray(t, dtype=float),
@@ -229,8 +234,11 @@ class Trajectory:
         return tuple(out)
 
     def evaluate(self, t: FloatArray) -> Motion:
-        """The motion at global instants ``t`` (each instant belongs to the first segment containing it)."""
+        """The motion at global instants ``t``; an instant on a boundary between two segments is taken
+        from the later one (both give the same state: each step starts and ends at rest)."""
         t = np.asarray(t, dtype=float)
+        if t.size == 0:
+            return self.segments[0].evaluate(t)
         starts = self.starts
         parts: list[Motion] = []
         order = np.argsort(t, kind="stable")

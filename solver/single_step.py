@@ -191,7 +191,14 @@ class SingleStepProblem:
                 self.k, self.start.theta0, self.start.theta1, self.h, self.q2_in, duration
             )
         return QuarticSegment(
-            self.k, self.path(b4, theta0_final), self.sigma, duration, theta0_final, self.q2_in, self.q2_fin
+            self.k,
+            self.path(b4, theta0_final),
+            self.sigma,
+            duration,
+            theta0_final,
+            self.q2_in,
+            self.q2_fin,
+            theta0_start=self.start.theta0,
         )
 
     def classify(self, b4: float, theta0_final: float) -> tuple[PlanStatus, str, Certificate]:
