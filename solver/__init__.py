@@ -7,6 +7,7 @@ pydantic nor matplotlib, and does no I/O.
 from solver.bounds import BaseRotationBounds, BoundCheck, Interval, base_rotation_bounds
 from solver.certificate import Certificate, certify
 from solver.errors import InputError
+from solver.families import U_DEGREES, W_EXTRAS, FamilyShape
 from solver.feasibility import FeasibilityReport, SingleStepRange, Verdict, feasibility
 from solver.kinematics import (
     Configuration,
@@ -20,11 +21,15 @@ from solver.model import Body, Coefficients, System
 from solver.motion import Motion
 from solver.planner import PlanningProblem, plan
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
+from solver.refine import MomentumCertificate, RefineSettings
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
+from solver.segments import SegmentKind
 from solver.single_step import SingleStepProblem, plan_single_step
 from solver.three_step import plan_three_step
 
 __all__ = [
+    "U_DEGREES",
+    "W_EXTRAS",
     "AttitudeWindow",
     "BaseRotationBounds",
     "Body",
@@ -33,18 +38,22 @@ __all__ = [
     "Coefficients",
     "Configuration",
     "EndEffectorConfig",
+    "FamilyShape",
     "FeasibilityReport",
     "InputError",
     "Interval",
     "JointConfig",
     "Limits",
     "Method",
+    "MomentumCertificate",
     "Motion",
     "Objective",
     "Plan",
     "PlanResult",
     "PlanStatus",
     "PlanningProblem",
+    "RefineSettings",
+    "SegmentKind",
     "SingleStepProblem",
     "SingleStepRange",
     "SolverSettings",

@@ -11,7 +11,8 @@ Both are written in normalised variables, ξ = (w − w_in)/h ∈ ℝ (h = Δθ1
 v = −du/dw holds identically, so the momentum constraint du + v dw = 0 holds for every member; the
 restriction variable x = (v − α1)/(2 α3) is affine in (a, θ0_fin). The families are nested (a member
 of (n, k) is one of (n + 1, k) and (n, k + 1) with a zero coefficient), so the optimal cost cannot
-increase with n or k.
+increase with n or k; the optimiser keeps its warm start when IPOPT ends at a worse local minimum, so
+the costs it returns cannot increase either along a chain of warm starts.
 
 The exact certificate generalises :mod:`solver.certificate`: the range of w visited is
 [w_in + h min s, w_in + h max s], from the real roots of s'(τ) = τ²(1 − τ)² r(τ) (r has degree k), and
@@ -21,7 +22,8 @@ roots of U''(ξ).
 The optimiser (:func:`optimise_family`) builds one CasADi/IPOPT NLP per structure (n, k, objective,
 which limits are given, grid sizes), caches it and re-solves it per request from a warm start (the
 paper-family solution, extra coefficients zero). The torques are those of :mod:`solver.dynamics`
-applied to CasADi expressions.
+applied to CasADi expressions. The paper's family itself (n = 4, k = 0) is left to
+:func:`solver.optimise.optimise_single_step`, so that it gives exactly that optimiser's plans.
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ from solver.feasibility import single_step_range
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import Coefficients, System
 from solver.motion import Motion, motion_from_paths
-from solver.optimise import optimise_single_step
+from solver.optimise import OptimiseOutcome, optimise_single_step
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import SegmentKind, Trajectory
@@ -63,8 +65,10 @@ __all__ = [
     "FamilyShape",
     "FamilyStart",
     "build_family_plan",
+    "dense_cost",
     "family_solver_builds",
     "optimise_family",
+    "paper_outcome",
     "plan_family",
 ]
 
@@ -77,6 +81,14 @@ W_EXTRAS = (0, 1, 2, 3, 4)
 #: Limits are enforced on the grid this much inside, so that the dense check after the solve passes.
 LIMIT_SAFETY = 1e-3
 
+#: Least numbers of NLP nodes for the richer families (``SolverSettings`` values are used when larger):
+#: Gauss–Legendre nodes for ∫(τ1² + τ2²) dt, uniform (then peak-refined) instants for the peak
+#: objectives (more free coefficients can hide a peak between coarse instants), and the fixed grid of
+#: w on which |x| <= 1 − margin is imposed (the nodes' own w values are added to it).
+MIN_QUADRATURE_NODES = 31
+MIN_PEAK_NODES = 101
+MIN_X_GRID = 21
+
 #: Scale of the w(t) coefficients in the NLP (τ³(1 − τ)³ peaks at 1/64).
 _W_SCALE = 16.0
 
@@ -84,6 +96,13 @@ _W_SCALE = 16.0
 _KEEP_TOL = 1e-12
 
 _N_PARAMS = 22
+
+#: Stop after a few consecutive iterations at the acceptable level: the richer NLPs reach dual
+#: infeasibility ~1e-9 quickly and then stall on round-off short of a 1e-10 tolerance.
+_IPOPT_EXTRA: dict[str, Any] = {"ipopt.acceptable_iter": 3}
+#: IPOPT's tolerance for the richer families is at least this: tighter changes their optimal cost by
+#: less than 1e-11 (relative) and costs iterations.
+_TOL_FLOOR = 1e-8
 
 _QUINTIC = (0.0, 0.0, 0.0, 10.0, -15.0, 6.0)
 #: Ascending coefficients in ξ of the cubic Hermite basis h00, h10, h01, h11 on [0, 1].
@@ -164,6 +183,19 @@ def _bubble(power: int, count: int, length: int) -> tuple[tuple[float, ...], ...
         padded[: c.size] = c
         cols.append(tuple(float(v) for v in padded))
     return tuple(cols)
+
+
+@lru_cache(maxsize=8)
+def _rate_basis(w_extra: int) -> FloatArray:
+    """Row j: ascending coefficients (length k + 1) of 3(1 − 2τ) φ_j + τ(1 − τ) φ_j', φ_j = (2τ − 1)^j."""
+    rows = np.zeros((w_extra, w_extra + 1))
+    tau = npoly.Polynomial([0.0, 1.0])
+    for j in range(w_extra):
+        phi = npoly.Polynomial([-1.0, 2.0]) ** j
+        row = (3.0 * (1.0 - 2.0 * tau) * phi + tau * (1.0 - tau) * phi.deriv()).coef
+        rows[j, : row.size] = row
+    rows.setflags(write=False)
+    return rows
 
 
 def u_coefficients(u_degree: int, ends: Sequence[Any], free: Sequence[Any]) -> list[Any]:
@@ -298,8 +330,16 @@ def _candidates(coeffs: FloatArray, lo: float, hi: float) -> FloatArray:
 
     Extra candidates (real parts of complex roots) are harmless: evaluating a polynomial at more
     points of the interval cannot hide its extremes, and near-double real roots are never lost.
+    Leading terms below 1e-14 of the polynomial's size on the interval are dropped first (they move
+    its values there by less than that, and would make the companion matrix overflow).
     """
-    c = np.trim_zeros(np.asarray(coeffs, dtype=float), "b")
+    c = np.asarray(coeffs, dtype=float)
+    reach = max(1.0, abs(lo), abs(hi))
+    size = np.abs(c) * reach ** np.arange(c.size)
+    if not np.all(np.isfinite(size)) or float(np.max(size, initial=0.0)) == 0.0:
+        return np.zeros(0)
+    keep = np.flatnonzero(size > 1e-14 * float(np.max(size)))
+    c = c[: int(keep[-1]) + 1]
     if c.size <= 1:
         return np.zeros(0)
     roots = npoly.polyroots(c)
@@ -330,8 +370,8 @@ class FamilyPath:
         cls,
         problem: SingleStepProblem,
         shape: FamilyShape,
-        u_free: Sequence[float],
-        w_free: Sequence[float],
+        u_free: Sequence[float] | FloatArray,
+        w_free: Sequence[float] | FloatArray,
         theta0_final: float,
     ) -> FamilyPath:
         """The member of ``shape`` with free coefficients ``u_free``, ``w_free`` ending at θ0_fin."""
@@ -374,26 +414,40 @@ class FamilyPath:
     def visited(self) -> tuple[float, float, float, float]:
         """(s_min, s_max, τ at s_min, τ at s_max) over τ ∈ [0, 1], exact from the roots of r(τ),
         s'(τ) = τ²(1 − τ)² r(τ)."""
-        taus = np.concatenate(([0.0, 1.0], _candidates(self._reduced_rate(), 0.0, 1.0)))
+        return self._visited(self._rate_roots())
+
+    def _visited(self, roots: FloatArray) -> tuple[float, float, float, float]:
+        taus = np.concatenate(([0.0, 1.0], roots))
         values = np.asarray(self.s(taus), dtype=float)
         i_lo, i_hi = int(np.argmin(values)), int(np.argmax(values))
         return float(values[i_lo]), float(values[i_hi]), float(taus[i_lo]), float(taus[i_hi])
 
     def _reduced_rate(self) -> FloatArray:
-        ds = np.asarray(derivative(self.s_coefficients), dtype=float)
-        quotient, _ = npoly.polydiv(ds, [0.0, 0.0, 1.0, -2.0, 1.0])
-        return np.asarray(quotient, dtype=float)
+        """Ascending coefficients of r(τ) = 30 + 3(1 − 2τ) p(τ) + τ(1 − τ) p'(τ), p = Σ c_j (2τ − 1)^j,
+        so that s'(τ) = τ²(1 − τ)² r(τ)."""
+        k = self.shape.w_extra
+        r = np.zeros(k + 1)
+        r[0] = 30.0
+        if k:
+            r += np.asarray(self.w_free, dtype=float) @ _rate_basis(k)
+        return r
+
+    def _rate_roots(self) -> FloatArray:
+        return _candidates(self._reduced_rate(), 0.0, 1.0)
 
     def monotonic(self) -> bool:
         """True when w(t) never turns back (r(τ) >= 0 on (0, 1), checked between its real roots)."""
-        r = self._reduced_rate()
-        knots = np.unique(np.concatenate(([0.0, 1.0], _candidates(r, 0.0, 1.0))))
+        return self._monotonic(self._rate_roots())
+
+    def _monotonic(self, roots: FloatArray) -> bool:
+        knots = np.unique(np.concatenate(([0.0, 1.0], roots)))
         mids = 0.5 * (knots[1:] + knots[:-1])
-        return bool(np.all(npoly.polyval(mids, r) >= 0.0))
+        return bool(np.all(horner(self._reduced_rate().tolist(), mids) >= 0.0))
 
     def certify(self) -> FamilyCertificate:
         """The exact certificate: extrema of x over the visited range of ξ (see the module docstring)."""
-        s_lo, s_hi, tau_lo, tau_hi = self.visited()
+        roots = self._rate_roots()
+        s_lo, s_hi, tau_lo, tau_hi = self._visited(roots)
         ddu = np.asarray(derivative(derivative(self.u_coefficients)), dtype=float)
         xis = np.concatenate(([s_lo, s_hi, 0.0, 1.0], _candidates(ddu, s_lo, s_hi)))
         xs = np.asarray(self.x(xis), dtype=float)
@@ -411,7 +465,7 @@ class FamilyPath:
             w_max=w_hi,
             tau_at_w_min=tau_w_lo,
             tau_at_w_max=tau_w_hi,
-            monotonic=self.monotonic(),
+            monotonic=self._monotonic(roots),
             exact=True,
             satisfied=finite and worst < 1.0,
             margin=1.0 - worst,
@@ -461,7 +515,9 @@ class FamilySegment:
         p, k = self.path, self.path.k
         t = np.asarray(t, dtype=float)
         tau = np.clip(t / self.duration, 0.0, 1.0)
-        prof = _profile(k, p.h, float(p.sigma), self.duration, p.u_coefficients, p.s_coefficients, tau, _np_root)
+        prof = _profile(
+            k, p.h, float(p.sigma), self.duration, p.u_coefficients, p.s_coefficients, tau, _np_root
+        )
         c2 = np.clip(np.asarray(prof.x, dtype=float), -1.0, 1.0)
         s2 = np.asarray(prof.s2, dtype=float)
         q2 = p.sigma * np.arccos(c2)
@@ -513,10 +569,12 @@ class FamilyStart:
 class FamilyOutcome:
     """Result of :func:`optimise_family`.
 
-    ``cost`` is the objective on the NLP's grid (∫(τ1² + τ2²) dt [N² m² s]; for min_peak_torque the
-    largest |τi|/reference, for min_time the largest |τi|/limit or (rate/limit)² at the given duration).
-    ``duration`` is the shortest one for ``min_time``. ``kept_warm_start``: IPOPT's point was worse
-    than the warm start (a member of this family too), so the warm start was kept.
+    ``cost`` is the objective measured on the core's dense grid (:meth:`Trajectory.effort` for
+    min_torque_squared [N² m² s]; the largest peak |τi|/reference for min_peak_torque, the reference being
+    the torque limit or 1 N m; the shortest duration [s] for min_time); NaN without a path.
+    ``nlp_cost`` is the objective as the NLP measured it. ``duration`` is the shortest one for
+    ``min_time``. ``kept_warm_start``: IPOPT ended worse than the warm start (a member of this family
+    too), so the warm start was kept.
     """
 
     status: PlanStatus
@@ -525,6 +583,7 @@ class FamilyOutcome:
     theta0_final: float
     duration: float
     cost: float
+    nlp_cost: float
     path: FamilyPath | None
     certificate: FamilyCertificate | None
     stats: SolverStats
@@ -542,6 +601,18 @@ class FamilyOutcome:
         return FamilySegment(self.path, self.duration, self.theta0_final, q2_start, q2_end)
 
 
+def dense_cost(segment: FamilySegment, objective: Objective, limits: Limits) -> float:
+    """The objective of ``segment`` on the core's dense grid (see :attr:`FamilyOutcome.cost`)."""
+    trajectory = Trajectory((segment,))
+    if objective is Objective.MIN_TORQUE_SQUARED:
+        return trajectory.effort()
+    if objective is Objective.MIN_TIME:
+        return trajectory.duration
+    (peak1, peak2), _ = trajectory.peaks()
+    ref = limits.torque if limits.torque is not None else (1.0, 1.0)
+    return max(peak1 / ref[0], peak2 / ref[1])
+
+
 @dataclass(frozen=True)
 class _Structure:
     shape: FamilyShape
@@ -549,73 +620,102 @@ class _Structure:
     torque_limits: bool
     rate_limits: bool
     grid: int
-    time_grid: int
+    quadrature_nodes: int  # Gauss–Legendre nodes of ∫τ² (0: none)
+    peak_nodes: int  # time nodes passed as parameters, for peaks and limits (0: none)
 
 
-def _simpson(n: int) -> FloatArray:
-    """Composite Simpson weights on n (odd) uniform points of [0, 1]; trapezoid if n is even."""
-    w = np.ones(n)
-    if n % 2 == 1 and n >= 3:
-        w[1:-1:2], w[2:-1:2] = 4.0, 2.0
-        return np.asarray(w / (3.0 * (n - 1)), dtype=float)
-    w[0] = w[-1] = 0.5
-    return np.asarray(w / (n - 1), dtype=float)
+def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
+    """Gauss–Legendre nodes and weights on [0, 1]."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    return np.asarray(0.5 * (x + 1.0), dtype=float), np.asarray(0.5 * w, dtype=float)
 
 
 class _Nlp:
-    """One cached IPOPT solver per structure, its profile function and a lock (one user at a time).
+    """One cached IPOPT solver per structure, its check function and a lock (one user at a time).
 
     Variables: z = (a / a_scale (n − 3), c / W_SCALE (k), θ0_fin, P (epigraph value)).
+    Parameters: the _N_PARAMS values, then ``key.peak_nodes`` time nodes τ (when there are any).
+
+    ∫(τ1² + τ2²) dt uses ``key.quadrature_nodes`` Gauss–Legendre nodes, which cluster at the ends where
+    the richer families' torques ramp up from zero, and integrate the smooth torque profiles to near
+    machine precision. Peak objectives (the squared epigraph P >= (τj/ref_j)²; min_time also
+    P >= (q̇j/q̇max_j)⁴, so that T* = T P^¼) and the limits hold on the parameter nodes: uniform first,
+    then refined onto the peaks of the first solution.
     """
 
     def __init__(self, key: _Structure, settings: SolverSettings) -> None:
         self.key = key
         self.lock = threading.Lock()
         shape = key.shape
+        self.peak = key.objective is not Objective.MIN_TORQUE_SQUARED
         self.n_z = shape.u_free + shape.w_extra + 2
         z = ca.SX.sym("z", self.n_z)
-        p = ca.SX.sym("p", _N_PARAMS)
-        prof, xs, cost_sq = _symbolic(key, z, p)
-        tau1, tau2, rate1, rate2 = prof.tau1, prof.tau2, prof.d_q1, prof.d_q2
-        tref1, tref2, rref1, rref2, tlim1, tlim2, rlim1, rlim2 = (p[14 + i] for i in range(8))
+        p = ca.SX.sym("p", _N_PARAMS + key.peak_nodes)
+        member = _member(key, z, p)
+        tref1, tref2, _rref1, _rref2, tlim1, tlim2, rlim1, rlim2 = (p[14 + i] for i in range(8))
+        duration = p[12]
         epi = z[self.n_z - 1]
         upper = p[13]
-        g: list[Any] = [xs - upper, -xs - upper]  # <= 0
-        obj: Any
-        if key.objective is Objective.MIN_TORQUE_SQUARED:
-            obj = cost_sq
-            grid_cost = cost_sq
-        else:
-            obj = epi
-            if key.objective is Objective.MIN_TIME:
-                terms = [ca.fabs(tau1) / tlim1, ca.fabs(tau2) / tlim2]
-                g += [tau1 / tlim1 - epi, -tau1 / tlim1 - epi, tau2 / tlim2 - epi, -tau2 / tlim2 - epi]
+        xis: list[Any] = [ca.DM(np.arange(1, key.grid + 1) / (key.grid + 1))]
+        obj: Any = epi
+        grid_cost: Any = epi
+        g: list[Any] = []  # <= 0
+        if key.quadrature_nodes:
+            nodes, weights = _gauss_legendre(key.quadrature_nodes)
+            quad = member(ca.DM(nodes))
+            xis.append(quad.xi)
+            obj = duration * ca.dot(ca.DM(weights), quad.tau1 * quad.tau1 + quad.tau2 * quad.tau2)
+            grid_cost = obj
+        if key.peak_nodes:
+            prof = member(p[_N_PARAMS:])
+            xis.append(prof.xi)
+            tau1, tau2, rate1, rate2 = prof.tau1, prof.tau2, prof.d_q1, prof.d_q2
+            if self.peak:
+                if key.objective is Objective.MIN_TIME:
+                    terms = [(tau1 / tlim1) ** 2, (tau2 / tlim2) ** 2]
+                    if key.rate_limits:
+                        terms += [(rate1 / rlim1) ** 4, (rate2 / rlim2) ** 4]
+                else:
+                    terms = [(tau1 / tref1) ** 2, (tau2 / tref2) ** 2]
+                g += [t - epi for t in terms]
+                grid_cost = ca.mmax(ca.vertcat(*terms))
+            if key.objective is not Objective.MIN_TIME:
+                if key.torque_limits:
+                    g += [(tau1 / tlim1) ** 2 - 1.0, (tau2 / tlim2) ** 2 - 1.0]
                 if key.rate_limits:
-                    g += [(rate1 / rlim1) ** 2 - epi, (rate2 / rlim2) ** 2 - epi]
-                    terms += [(rate1 / rlim1) ** 2, (rate2 / rlim2) ** 2]
-            else:
-                terms = [ca.fabs(tau1) / tref1, ca.fabs(tau2) / tref2]
-                g += [tau1 / tref1 - epi, -tau1 / tref1 - epi, tau2 / tref2 - epi, -tau2 / tref2 - epi]
-            grid_cost = ca.mmax(ca.vertcat(*terms))
-        if key.objective is not Objective.MIN_TIME:
-            if key.torque_limits:
-                g += [ca.fabs(tau1) / tlim1 - 1.0, ca.fabs(tau2) / tlim2 - 1.0]
-            if key.rate_limits:
-                g += [ca.fabs(rate1) / rlim1 - 1.0, ca.fabs(rate2) / rlim2 - 1.0]
-        gg = ca.vertcat(*g)
+                    g += [(rate1 / rlim1) ** 2 - 1.0, (rate2 / rlim2) ** 2 - 1.0]
+        xs = member.x(ca.vertcat(*xis))
+        gg = ca.vertcat(xs - upper, -xs - upper, *g)
         self.solver = ca.nlpsol(
             f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}",
             "ipopt",
             {"x": z, "p": p, "f": obj, "g": gg},
-            settings.ipopt_options(),
+            {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)},
         )
-        # grid cost, max constraint value, and the profiles for the epigraph start
+        #: (grid objective, largest constraint value) at (z, p)
         self.check = ca.Function("check", [z, p], [grid_cost, ca.mmax(gg)])
-        self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
 
 
-def _symbolic(key: _Structure, z: Any, p: Any) -> tuple[_Profile, Any, Any]:
-    """Symbolic profile on the time grid, x on the constraint grid, and ∫(τ1² + τ2²) dt."""
+@dataclass(frozen=True)
+class _Member:
+    """The symbolic family member of an NLP: its profile at given nodes, and x at given ξ."""
+
+    k: Coefficients
+    h: Any
+    sigma: Any
+    duration: Any
+    ucoef: list[Any]
+    scoef: list[Any]
+
+    def __call__(self, nodes: Any) -> _Profile:
+        return _profile(self.k, self.h, self.sigma, self.duration, self.ucoef, self.scoef, nodes, _ca_root)
+
+    def x(self, xi: Any) -> Any:
+        """x = cos q2 at ξ."""
+        return (-horner(derivative(self.ucoef), xi) / self.h - self.k.alpha1) / (2.0 * self.k.alpha3)
+
+
+def _member(key: _Structure, z: Any, p: Any) -> _Member:
     shape = key.shape
     k = Coefficients(p[0], p[1], p[2], p[3], 0.0, 0.0, 0.0, 0.0, 0.0)
     _w_in, h, u_in, v_in, v_fin, u_fin_rest, sigma, a_scale, duration = (p[4 + i] for i in range(9))
@@ -624,15 +724,7 @@ def _symbolic(key: _Structure, z: Any, p: Any) -> tuple[_Profile, Any, Any]:
     theta0_final = z[shape.u_free + shape.w_extra]
     u_fin = k.alpha0 * theta0_final + u_fin_rest
     ucoef = u_coefficients(shape.u_degree, (u_in, -h * v_in, u_fin, -h * v_fin), a)
-    scoef = s_coefficients(shape.w_extra, c)
-    tau = ca.DM(np.linspace(0.0, 1.0, key.time_grid))
-    prof = _profile(k, h, sigma, duration, ucoef, scoef, tau, _ca_root)
-    cost_sq = duration * ca.dot(ca.DM(_simpson(key.time_grid)), prof.tau1 * prof.tau1 + prof.tau2 * prof.tau2)
-    fixed = ca.DM(np.arange(1, key.grid + 1) / (key.grid + 1))
-    xi_all = ca.vertcat(fixed, prof.xi[1:-1])
-    du = derivative(ucoef)
-    xs = (-horner(du, xi_all) / h - k.alpha1) / (2.0 * k.alpha3)
-    return prof, xs, cost_sq
+    return _Member(k, h, sigma, duration, ucoef, s_coefficients(shape.w_extra, c))
 
 
 _builds = 0
@@ -673,10 +765,12 @@ def optimise_family(
     """Choose every free coefficient of ``shape`` (and θ0_fin within ``window`` when given) for
     ``objective``, starting from ``warm``.
 
-    ``problem`` must be a regular single step (no singular end, same elbow sign, θ1 moving); the
-    planner's structural checks come first. The result carries the exact certificate; a solution
-    that fails it is not a success. When IPOPT ends worse than the warm start (a local minimum), the
-    warm start is kept, so a larger family never returns a worse step than the one it started from.
+    ``problem`` must be a regular single step (no singular end, same elbow sign, θ1 moving); other
+    problems get the structural status back. The paper's family (n = 4, k = 0) is solved by
+    :func:`solver.optimise.optimise_single_step` itself, so it gives exactly that optimiser's plans.
+    The result carries the exact certificate; a solution that fails it is not a success. When IPOPT
+    ends worse than the warm start (a local minimum), the warm start is kept, so a family never
+    returns a worse step than the member of a smaller family it started from.
     """
     settings = settings if settings is not None else SolverSettings()
     if objective is Objective.FIXED_B4:
@@ -689,80 +783,222 @@ def optimise_family(
     if problem.singular_start or problem.singular_end:
         which = "start" if problem.singular_start else "goal"
         return _failed(PlanStatus.SINGULAR_ENDPOINT, f"q2 is 0 or π at the {which}", shape, warm, duration)
+    if shape.is_paper:
+        u0, _ = warm.padded(shape)
+        paper = optimise_single_step(
+            problem,
+            objective=objective,
+            window=window,
+            theta_range=None,
+            start_point=(u0[0] / problem.h**4, warm.theta0_final),
+            limits=limits,
+            duration=duration,
+            fixed_b4=None,
+            settings=settings,
+        )
+        return paper_outcome(problem, paper, objective, limits)
+    return _optimise(problem, shape, objective, warm, limits, duration, window, settings)
+
+
+def paper_outcome(
+    problem: SingleStepProblem, paper: OptimiseOutcome, objective: Objective, limits: Limits
+) -> FamilyOutcome:
+    """A paper-family optimum (:func:`solver.optimise.optimise_single_step`) as a family outcome."""
+    shape = FamilyShape(4, 0)
+    if paper.status is not PlanStatus.OK:
+        return FamilyOutcome(
+            paper.status, paper.detail, shape, paper.theta0_final, paper.duration, math.nan, math.nan, None,
+            None, paper.stats,
+        )  # fmt: skip
+    path = FamilyPath.of(problem, shape, (paper.b4 * problem.h**4,), (), paper.theta0_final)
+    cert = path.certify()
+    seg = FamilySegment(path, paper.duration, paper.theta0_final, problem.q2_in, problem.q2_fin)
+    cost = dense_cost(seg, objective, limits)
+    return FamilyOutcome(
+        PlanStatus.OK, "", shape, paper.theta0_final, paper.duration, cost, math.nan, path, cert, paper.stats
+    )
+
+
+def _optimise(
+    problem: SingleStepProblem,
+    shape: FamilyShape,
+    objective: Objective,
+    warm: FamilyStart,
+    limits: Limits,
+    duration: float,
+    window: AttitudeWindow | None,
+    settings: SolverSettings,
+) -> FamilyOutcome:
+    peak = objective is not Objective.MIN_TORQUE_SQUARED
+    limited = limits.torque is not None or limits.joint_rate is not None
     key = _Structure(
         shape=shape,
         objective=objective,
         torque_limits=limits.torque is not None,
         rate_limits=limits.joint_rate is not None,
-        grid=settings.grid,
-        time_grid=settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1,
+        grid=max(settings.grid, MIN_X_GRID),
+        quadrature_nodes=0 if peak else max(settings.time_grid, MIN_QUADRATURE_NODES),
+        peak_nodes=max(settings.time_grid, MIN_PEAK_NODES) if peak or limited else 0,
     )
     nlp = _nlp(key, settings)
     k = problem.k
     a_scale = _a_scale(problem)
     ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
-    margin = min(settings.margin, 0.5 * (1.0 - ends))
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
     safe = 1.0 - LIMIT_SAFETY
-    params = [
-        k.alpha0, k.alpha1, k.alpha2, k.alpha3,
-        problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
-        float(problem.sigma), a_scale, duration,
-        1.0 - margin,
-        tref[0], tref[1], rlim[0], rlim[1], tref[0] * safe, tref[1] * safe, rlim[0] * safe, rlim[1] * safe,
-    ]  # fmt: skip
-    if window is None:
-        t_lo = t_hi = problem.goal.theta0
-    else:
-        t_lo, t_hi = window.lo, window.hi
+
+    def base(margin: float) -> list[float]:
+        return [
+            k.alpha0, k.alpha1, k.alpha2, k.alpha3,
+            problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
+            float(problem.sigma), a_scale, duration,
+            1.0 - min(margin, 0.5 * (1.0 - ends)),
+            tref[0], tref[1], rlim[0], rlim[1],
+            tref[0] * safe, tref[1] * safe, rlim[0] * safe, rlim[1] * safe,
+        ]  # fmt: skip
+
+    t_lo, t_hi = (problem.goal.theta0, problem.goal.theta0) if window is None else (window.lo, window.hi)
     u0, w0 = warm.padded(shape)
-    theta_start = min(max(warm.theta0_final, t_lo), t_hi)
-    z0 = [*(a / a_scale for a in u0), *(c / _W_SCALE for c in w0), theta_start, 0.0]
+    z0 = [
+        *(a / a_scale for a in u0),
+        *(c / _W_SCALE for c in w0),
+        min(max(warm.theta0_final, t_lo), t_hi),
+        0.0,
+    ]
+    # the epigraph value P is unused (fixed at 0) for min_torque_squared
     lbx = [-ca.inf] * (nlp.n_z - 2) + [t_lo, 0.0]
-    ubx = [ca.inf] * (nlp.n_z - 2) + [t_hi, ca.inf]
-    with nlp.lock:
-        tau0, rate0 = nlp.profile(z0, params)
-        z0[-1] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
-        cost0, gmax0 = (float(v) for v in nlp.check(z0, params))
-        began = time.perf_counter()
-        sol = nlp.solver(x0=z0, p=params, lbx=lbx, ubx=ubx, ubg=0.0)
-        elapsed = time.perf_counter() - began
-        stats = nlp.solver.stats()
-        z = np.asarray(sol["x"], dtype=float).ravel()
-        cost, gmax = (float(v) for v in nlp.check(z, params))
-    status_name = str(stats.get("return_status", "unknown"))
-    solver_stats = SolverStats("ipopt", status_name, int(stats.get("iter_count", 0)), elapsed)
-    kept = False
-    if status_name in _OK and np.all(np.isfinite(z)) and gmax0 <= 1e-9 and cost0 < cost * (1.0 - _KEEP_TOL):
-        z, cost, kept = np.asarray(z0, dtype=float), cost0, True
-    path = _path_of(problem, shape, z, a_scale)
+    ubx = [ca.inf] * (nlp.n_z - 2) + [t_hi, ca.inf if nlp.peak else 0.0]
+    uniform = np.linspace(0.0, 1.0, key.peak_nodes).tolist()
+    iterations, elapsed = 0, 0.0
+    status_name = "not_run"
+    margin = settings.margin
+    cert: FamilyCertificate | None = None
+    z = np.asarray(z0, dtype=float)
+    for _attempt in range(2):  # the second attempt only if the exact certificate fails the first
+        params = base(margin) + uniform
+        first = z.tolist()  # the warm start, then the first attempt's optimum
+        with nlp.lock:
+            for stage in range(2 if key.peak_nodes else 1):
+                if stage == 1:
+                    seg1 = FamilySegment(_path_of(problem, shape, z, a_scale), duration, 0.0, 0.0, 0.0)
+                    grid = _peak_grid(seg1, key.peak_nodes, tref, rlim, key.rate_limits)
+                    params = base(margin) + grid.tolist()
+                start = first if stage == 0 else z.tolist()
+                if nlp.peak:
+                    start[-1] = 1.01 * float(nlp.check(start, params)[0]) + 1e-9
+                began = time.perf_counter()
+                sol = nlp.solver(x0=start, p=params, lbx=lbx, ubx=ubx, ubg=0.0)
+                elapsed += time.perf_counter() - began
+                stats = nlp.solver.stats()
+                iterations += int(stats.get("iter_count", 0))
+                status_name = str(stats.get("return_status", "unknown"))
+                z = np.asarray(sol["x"], dtype=float).ravel()
+                if status_name not in _OK:
+                    break
+            cost0, gmax0 = (float(v) for v in nlp.check(z0, params))
+            nlp_cost, gmax = (float(v) for v in nlp.check(z, params))
+        if status_name not in _OK or not np.all(np.isfinite(z)):
+            break
+        z[nlp.n_z - 2] = min(max(float(z[nlp.n_z - 2]), t_lo), t_hi)  # IPOPT may relax bounds by ~1e-8
+        cert = _path_of(problem, shape, z, a_scale).certify()
+        if cert.satisfied:
+            break
+        margin = 10.0 * margin + 1e-3
+    solver_stats = SolverStats("ipopt", status_name, iterations, elapsed)
+    if objective is Objective.MIN_PEAK_TORQUE:
+        nlp_cost = math.sqrt(nlp_cost)
+    elif objective is Objective.MIN_TIME:
+        nlp_cost = duration * nlp_cost**0.25
     theta0_final = float(z[nlp.n_z - 2])
+
+    def outcome(status: PlanStatus, detail: str, **more: Any) -> FamilyOutcome:
+        fields: dict[str, Any] = {"path": None, "certificate": None, "duration": duration, "cost": math.nan}
+        fields.update(more)
+        return FamilyOutcome(
+            status, detail, shape, theta0_final, nlp_cost=nlp_cost, stats=solver_stats, **fields
+        )
+
     if status_name in _LIMIT:
-        return FamilyOutcome(PlanStatus.SOLVER_TIMEOUT, f"IPOPT stopped: {status_name}", shape, theta0_final,
-                             duration, cost, None, None, solver_stats)  # fmt: skip
+        return outcome(PlanStatus.SOLVER_TIMEOUT, f"IPOPT stopped: {status_name}")
     if status_name not in _OK or not np.all(np.isfinite(z)) or gmax > 1e-6:
         status = PlanStatus.SOLVER_FAILED
         if status_name == "Infeasible_Problem_Detected":
-            status = PlanStatus.LIMITS_INFEASIBLE if (limits.torque or limits.joint_rate) else (
-                PlanStatus.NO_SINGLE_STEP_SOLUTION)  # fmt: skip
-        return FamilyOutcome(status, f"IPOPT: {status_name}", shape, theta0_final, duration, cost, None, None,
-                             solver_stats)  # fmt: skip
-    cert = path.certify()
+            limited = limits.torque is not None or limits.joint_rate is not None
+            status = PlanStatus.LIMITS_INFEASIBLE if limited else PlanStatus.NO_SINGLE_STEP_SOLUTION
+        return outcome(status, f"IPOPT: {status_name}")
+    path = _path_of(problem, shape, z, a_scale)
+    assert cert is not None
     if not cert.satisfied:
-        return FamilyOutcome(
-            PlanStatus.SOLVER_FAILED,
+        detail = (
             f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}] over "
-            f"θ1 in [{math.degrees(cert.w_min):.6g}°, {math.degrees(cert.w_max):.6g}°])",
-            shape, theta0_final, duration, cost, None, cert, solver_stats,
-        )  # fmt: skip
-    final_duration = duration
+            f"θ1 in [{math.degrees(cert.w_min):.6g}°, {math.degrees(cert.w_max):.6g}°])"
+        )
+        return outcome(PlanStatus.SOLVER_FAILED, detail, certificate=cert)
+    seg, cost = _finish(problem, path, objective, limits, duration)
+    kept = False
+    # The warm start is a feasible member too: keep it if it is better on the dense grid. For ∫τ² the
+    # Gauss–Legendre cost is the dense one (to ~1e-9), so a clearly better NLP optimum needs no check.
+    decisive = objective is Objective.MIN_TORQUE_SQUARED and nlp_cost < cost0 * (1.0 - 1e-6)
+    if gmax0 <= 0.0 and not decisive:
+        warm_path = FamilyPath.of(problem, shape, u0, w0, float(z0[nlp.n_z - 2]))
+        warm_cert = warm_path.certify()
+        if warm_cert.satisfied:
+            warm_seg, warm_cost = _finish(problem, warm_path, objective, limits, duration)
+            if warm_cost < cost * (1.0 - _KEEP_TOL):
+                path, cert, seg, cost, kept = warm_path, warm_cert, warm_seg, warm_cost, True
+                theta0_final = warm_seg.theta0_end
+    detail = "kept the warm start (IPOPT ended worse on the dense grid)" if kept else ""
+    return outcome(
+        PlanStatus.OK,
+        detail,
+        path=path,
+        certificate=cert,
+        duration=seg.duration,
+        cost=cost,
+        kept_warm_start=kept,
+    )
+
+
+def _finish(
+    problem: SingleStepProblem, path: FamilyPath, objective: Objective, limits: Limits, duration: float
+) -> tuple[FamilySegment, float]:
+    """The segment of ``path`` (at its shortest duration for min_time) and its dense cost."""
+    theta0_final = (path.u(1.0) - problem.u_fin_rest) / problem.k.alpha0
+    seg = FamilySegment(path, duration, theta0_final, problem.q2_in, problem.q2_fin)
     if objective is Objective.MIN_TIME:
-        seg = FamilySegment(path, duration, theta0_final, problem.q2_in, problem.q2_fin)
-        final_duration = _shortest_duration(seg, duration, limits)
-    detail = "kept the warm start (IPOPT ended at a worse local minimum)" if kept else ""
-    return FamilyOutcome(PlanStatus.OK, detail, shape, theta0_final, final_duration, cost, path, cert,
-                         solver_stats, kept)  # fmt: skip
+        shortest = Trajectory((seg,)).shortest_duration(limits.torque, limits.joint_rate)
+        seg = FamilySegment(path, shortest, theta0_final, problem.q2_in, problem.q2_fin)
+    return seg, dense_cost(seg, objective, limits)
+
+
+def _peak_grid(
+    segment: FamilySegment, n: int, tref: tuple[float, float], rlim: tuple[float, float], rate_limits: bool
+) -> FloatArray:
+    """n instants τ in [0, 1]: a uniform grid on 2/3 of them, the rest on the largest local maxima of
+    |τj|/ref_j (and |q̇j|/q̇max_j when rates are limited) of ``segment`` (found on a 1001-point grid),
+    three instants per peak."""
+    tau = np.linspace(0.0, 1.0, 1001)
+    m = segment.evaluate(tau * segment.duration)
+    curves = [np.abs(m.tau1) / tref[0], np.abs(m.tau2) / tref[1]]
+    if rate_limits:
+        curves += [np.abs(m.d_q1) / rlim[0], np.abs(m.d_q2) / rlim[1]]
+    peaks: list[tuple[float, float]] = []
+    for c in curves:
+        if not np.all(np.isfinite(c)):
+            return np.linspace(0.0, 1.0, n)
+        idx = np.flatnonzero((c[1:-1] >= c[:-2]) & (c[1:-1] >= c[2:])) + 1
+        peaks += [(float(c[i]), float(tau[i])) for i in idx]
+    peaks.sort(reverse=True)
+    n_uniform = max(3, (2 * n) // 3)
+    slots = n - n_uniform
+    delta = 0.5 / (n_uniform - 1)
+    extra: list[float] = []
+    for _, tp in peaks[: max(1, slots // 3)]:
+        extra += [tp - delta, tp, tp + delta]
+    while len(extra) < slots:
+        extra.append(peaks[0][1] if peaks else 0.5)
+    return np.asarray(np.concatenate((np.linspace(0.0, 1.0, n_uniform), np.clip(extra[:slots], 0.0, 1.0))))
 
 
 def _path_of(problem: SingleStepProblem, shape: FamilyShape, z: FloatArray, a_scale: float) -> FamilyPath:
@@ -774,35 +1010,9 @@ def _path_of(problem: SingleStepProblem, shape: FamilyShape, z: FloatArray, a_sc
 def _failed(
     status: PlanStatus, detail: str, shape: FamilyShape, warm: FamilyStart, duration: float
 ) -> FamilyOutcome:
-    return FamilyOutcome(status, detail, shape, warm.theta0_final, duration, math.nan, None, None, SolverStats())
-
-
-def _epigraph_start(
-    objective: Objective,
-    tau: FloatArray,
-    rate: FloatArray,
-    tref: tuple[float, float],
-    rlim: tuple[float, float],
-    rate_limits: bool,
-) -> float:
-    n = tau.shape[0] // 2
-    peak = max(float(np.max(np.abs(tau[:n]))) / tref[0], float(np.max(np.abs(tau[n:]))) / tref[1])
-    if objective is Objective.MIN_TIME and rate_limits:
-        peak = max(peak, (float(np.max(np.abs(rate[:n]))) / rlim[0]) ** 2,
-                   (float(np.max(np.abs(rate[n:]))) / rlim[1]) ** 2)  # fmt: skip
-    return peak * 1.01 + 1e-9
-
-
-def _shortest_duration(segment: FamilySegment, duration: float, limits: Limits) -> float:
-    """Shortest duration of the path under the limits (method.md fact 5: torques scale as 1/T²,
-    rates as 1/T, and the path does not depend on T)."""
-    peaks_tau, peaks_rate = Trajectory((segment,)).peaks()
-    factor = 0.0
-    if limits.torque is not None:
-        factor = max(factor, *(math.sqrt(peaks_tau[i] / limits.torque[i]) for i in range(2)))
-    if limits.joint_rate is not None:
-        factor = max(factor, *(peaks_rate[i] / limits.joint_rate[i] for i in range(2)))
-    return duration * factor if factor > 0.0 else duration
+    return FamilyOutcome(
+        status, detail, shape, warm.theta0_final, duration, math.nan, math.nan, None, None, SolverStats()
+    )
 
 
 # --------------------------------------------------------------------------------------------------
@@ -817,9 +1027,9 @@ def build_family_plan(
     ``coefficients`` are those of u(w) (highest power first, absolute w); ``b4`` is set for n = 4.
     """
     if not outcome.success or outcome.path is None or outcome.certificate is None:
-        return PlanResult(outcome.status, f"{outcome.status.message}: {outcome.detail}", bounds,
-                          certificate=None if outcome.certificate is None else outcome.certificate.as_certificate(),
-                          solver=outcome.stats)  # fmt: skip
+        cert_x = None if outcome.certificate is None else outcome.certificate.as_certificate()
+        message = f"{outcome.status.message}: {outcome.detail}"
+        return PlanResult(outcome.status, message, bounds, certificate=cert_x, solver=outcome.stats)
     segment = outcome.segment(problem.q2_in, problem.q2_fin)
     trajectory = Trajectory((segment,))
     peak_torque, peak_rate = trajectory.peaks()
@@ -837,7 +1047,9 @@ def build_family_plan(
         b4=coefficients[0] if outcome.shape.u_degree == 4 else None,
         coefficients=coefficients,
     )
-    return PlanResult(PlanStatus.OK, PlanStatus.OK.message, bounds, plan=plan, certificate=cert, solver=outcome.stats)
+    return PlanResult(
+        PlanStatus.OK, PlanStatus.OK.message, bounds, plan=plan, certificate=cert, solver=outcome.stats
+    )
 
 
 def plan_family(
@@ -867,14 +1079,17 @@ def plan_family(
         if not check.within:
             return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds), None
     problem = SingleStepProblem(system, s, g)
+    if problem.singular_start or problem.singular_end:
+        which = "start" if problem.singular_start else "goal"
+        detail = f"{PlanStatus.SINGULAR_ENDPOINT.message} (q2 is 0 or π at the {which})"
+        return PlanResult(PlanStatus.SINGULAR_ENDPOINT, detail, bounds), None
     feas = single_step_range(system, s, g, goal_attitude, settings)
     if not feas.feasible or feas.centre is None:
         status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
         return PlanResult(status, f"{status.message}: {feas.detail}", bounds), None
-    paper_objective = objective
     paper = optimise_single_step(
         problem,
-        objective=paper_objective,
+        objective=objective,
         window=goal_attitude,
         theta_range=feas.theta0_final_range,
         start_point=feas.centre,
@@ -883,24 +1098,28 @@ def plan_family(
         fixed_b4=None,
         settings=settings,
     )
-    b4, theta0_final = (paper.b4, paper.theta0_final) if paper.status is PlanStatus.OK else feas.centre
-    warm = FamilyStart.from_b4(problem, b4, theta0_final)
-    outcome = optimise_family(
-        problem,
-        shape,
-        objective=objective,
-        warm=warm,
-        limits=limits,
-        duration=duration,
-        window=goal_attitude,
-        settings=settings,
-    )
+    if shape.is_paper:
+        outcome = paper_outcome(problem, paper, objective, limits)
+    else:
+        b4, theta0_final = (paper.b4, paper.theta0_final) if paper.status is PlanStatus.OK else feas.centre
+        outcome = optimise_family(
+            problem,
+            shape,
+            objective=objective,
+            warm=FamilyStart.from_b4(problem, b4, theta0_final),
+            limits=limits,
+            duration=duration,
+            window=goal_attitude,
+            settings=settings,
+        )
     result = build_family_plan(problem, outcome, samples, bounds)
     if result.success and result.plan is not None:
         broken = _limits_broken(limits, result.plan.peak_torque, result.plan.peak_joint_rate)
         if broken:
-            result = PlanResult(PlanStatus.LIMITS_INFEASIBLE, f"{PlanStatus.LIMITS_INFEASIBLE.message}: {broken}",
-                                bounds, None, result.certificate, result.solver)  # fmt: skip
+            message = f"{PlanStatus.LIMITS_INFEASIBLE.message}: {broken}"
+            result = PlanResult(
+                PlanStatus.LIMITS_INFEASIBLE, message, bounds, None, result.certificate, result.solver
+            )
     return result, outcome
 
 

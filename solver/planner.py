@@ -13,11 +13,14 @@ from dataclasses import dataclass, field
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
 from solver.errors import InputError
+from solver.families import FamilyShape, FamilyStart, build_family_plan, optimise_family
 from solver.feasibility import single_step_range
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
 from solver.optimise import optimise_single_step
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
+from solver.refine import RefineSettings, build_refined_plan
+from solver.refine import refine as refine_trajectory
 from solver.result import Method, PlanResult, PlanStatus
 from solver.segments import Trajectory
 from solver.single_step import SingleStepProblem, check_duration, check_finite, check_samples
@@ -29,6 +32,10 @@ __all__ = ["PlanningProblem", "plan"]
 @dataclass(frozen=True)
 class PlanningProblem:
     """A planning request (SI units, radians). :meth:`validate` checks it; :meth:`solve` plans it.
+
+    ``u_degree`` (4..8) and ``w_extra`` (0..4) choose a richer polynomial family for the single step
+    (4, 0 is the paper's); ``refine`` (``min_torque_squared`` only) polishes the polynomial plan by
+    direct collocation of the free-floating dynamics (:mod:`solver.refine`).
 
     ``goal_attitude`` None asks for the goal's θ0 exactly; an :class:`AttitudeWindow` leaves θ0_fin free
     within it (the goal's θ0 is then ignored). ``b4`` is needed by, and only used with,
@@ -47,6 +54,14 @@ class PlanningProblem:
     goal_attitude: AttitudeWindow | None = None
     samples: int = 201
     settings: SolverSettings = field(default_factory=SolverSettings)
+    u_degree: int = 4
+    w_extra: int = 0
+    refine: bool = False
+
+    @property
+    def shape(self) -> FamilyShape:
+        """The polynomial family of single steps (validated: u_degree 4..8, w_extra 0..4)."""
+        return FamilyShape(self.u_degree, self.w_extra)
 
     def validate(self) -> None:
         """Raise :class:`InputError` for requests that make no sense, before anything is solved."""
@@ -66,6 +81,15 @@ class PlanningProblem:
             raise InputError("b4", self.b4, "b4 is only used with objective fixed_b4; leave it empty")
         if self.objective is Objective.MIN_TIME and self.limits.torque is None:
             raise InputError("limits.torque", None, "objective min_time needs torque limits")
+        shape = self.shape
+        if self.objective is Objective.FIXED_B4 and not shape.is_paper:
+            raise InputError(
+                "u_degree", self.u_degree, "objective fixed_b4 uses the paper's family: u_degree 4, w_extra 0"
+            )
+        if not isinstance(self.refine, bool):
+            raise InputError("refine", self.refine, "must be true or false")
+        if self.refine and self.objective is not Objective.MIN_TORQUE_SQUARED:
+            raise InputError("refine", self.refine, "refine needs objective min_torque_squared")
 
     def solve(self) -> PlanResult:
         """Plan the request; see the module docstring for the flow."""
@@ -75,6 +99,25 @@ class PlanningProblem:
         refusal = self._prefilter(start, goal, bounds)
         if refusal is not None:
             return refusal
+        result = self._polynomial(start, goal, bounds)
+        if not self.refine or not result.success or result.plan is None:
+            return result
+        refined = refine_trajectory(
+            self.system,
+            start,
+            goal,
+            result.plan.trajectory,
+            duration=self.duration,
+            limits=self.limits,
+            window=self.goal_attitude,
+            settings=RefineSettings(max_iter=self.settings.max_iter, max_cpu_time=self.settings.max_cpu_time),
+        )
+        plan = build_refined_plan(refined, start, goal, self.samples, bounds, method=result.plan.method)
+        return self._check_limits(plan)
+
+    def _polynomial(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
+        """The polynomial plan: one smooth step if one exists (unless three steps are asked for),
+        else the three-step manoeuvre."""
         if self.method is not Method.THREE_STEP:
             single = self._single_step(start, goal, bounds)
             if single.success or self.method is Method.SINGLE_STEP:
@@ -160,6 +203,18 @@ class PlanningProblem:
                 certificate=outcome.certificate,
                 solver=outcome.stats,
             )
+        if not self.shape.is_paper:  # a richer family, warm-started from the paper family's optimum
+            family = optimise_family(
+                problem,
+                self.shape,
+                objective=self.objective,
+                warm=FamilyStart.from_b4(problem, outcome.b4, outcome.theta0_final),
+                limits=self.limits,
+                duration=self.duration,
+                window=self.goal_attitude,
+                settings=self.settings,
+            )
+            return self._check_limits(build_family_plan(problem, family, self.samples, bounds))
         result = problem.build(outcome.b4, outcome.theta0_final, outcome.duration, self.samples, bounds)
         result = PlanResult(
             result.status, result.message, bounds, result.plan, result.certificate, outcome.stats
@@ -213,6 +268,9 @@ def plan(
     goal_attitude: AttitudeWindow | None = None,
     samples: int = 201,
     settings: SolverSettings | None = None,
+    u_degree: int = 4,
+    w_extra: int = 0,
+    refine: bool = False,
 ) -> PlanResult:
     """Plan a manoeuvre from ``start`` to ``goal``; see :class:`PlanningProblem` for the arguments.
 
@@ -231,4 +289,7 @@ def plan(
         goal_attitude=goal_attitude,
         samples=samples,
         settings=settings if settings is not None else SolverSettings(),
+        u_degree=u_degree,
+        w_extra=w_extra,
+        refine=refine,
     ).solve()

@@ -43,6 +43,8 @@ class SegmentKind(Enum):
     QUARTIC = "quartic"
     LOCKED_ELBOW = "locked_elbow"
     ELBOW = "elbow"
+    POLYNOMIAL = "polynomial"
+    COLLOCATION = "collocation"
 
 
 class Segment(Protocol):
@@ -106,9 +108,11 @@ class QuarticSegment:
         theta1 = p.w_in + omega
         # θ0 = (u − α2 θ2 − α3 sin q2)/α0, written relative to the start so that no large terms cancel.
         du = p.u(omega) - p.shifted[4]
-        theta0 = self.theta0_start + (
-            du - k.alpha2 * (omega + q2 - self.q2_start) - k.alpha3 * (s2 - math.sin(self.q2_start))
-        ) / k.alpha0
+        theta0 = (
+            self.theta0_start
+            + (du - k.alpha2 * (omega + q2 - self.q2_start) - k.alpha3 * (s2 - math.sin(self.q2_start)))
+            / k.alpha0
+        )
         return motion_from_paths(
             k,
             np.asarray(t, dtype=float),

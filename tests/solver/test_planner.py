@@ -216,3 +216,36 @@ def test_seeded_random_requests_are_checked_plans_or_explicit_statuses() -> None
         assert result.success, (result.status, result.message)
         _momentum_and_goal_checks(result, system, None if free else theta0)
     assert statuses.get("ok", 0) > 200
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"u_degree": 9}, "u_degree"),
+        ({"u_degree": 3}, "u_degree"),
+        ({"w_extra": 5}, "w_extra"),
+        ({"w_extra": -1}, "w_extra"),
+        ({"objective": Objective.FIXED_B4, "b4": 1.0, "u_degree": 5}, "u_degree"),
+        ({"refine": True}, "refine"),
+    ],
+)
+def test_family_and_refine_options_are_validated(kwargs: dict[str, Any], field: str) -> None:
+    with pytest.raises(InputError) as err:
+        solver.plan(*CASES["A"], **kwargs)
+    assert err.value.field == field
+
+
+def test_richer_family_and_refinement_through_plan() -> None:
+    """plan() wires the richer families and the refinement: each lowers ∫τ² and passes the checks."""
+    paper = solver.plan(*CASES["A"], objective=Objective.MIN_TORQUE_SQUARED)
+    rich = solver.plan(*CASES["A"], objective=Objective.MIN_TORQUE_SQUARED, u_degree=6, w_extra=2)
+    refined = solver.plan(*CASES["A"], objective=Objective.MIN_TORQUE_SQUARED, refine=True)
+    for result in (paper, rich, refined):
+        assert result.success, result.message
+    assert paper.plan is not None and rich.plan is not None and refined.plan is not None
+    assert rich.plan.trajectory.segments[0].kind is solver.SegmentKind.POLYNOMIAL
+    assert refined.plan.trajectory.segments[0].kind is solver.SegmentKind.COLLOCATION
+    assert refined.plan.effort < rich.plan.effort < paper.plan.effort
+    _momentum_and_goal_checks(rich, TABLE1, CASES["A"][1].theta0)
+    assert refined.plan.samples.theta0[-1] == pytest.approx(CASES["A"][1].theta0, abs=1e-8)
+    assert not refined.plan.certificate.exact and refined.plan.certificate.satisfied
