@@ -20,7 +20,7 @@ $(STAMP_DEV): pyproject.toml | $(PY)
 	touch $@ $(STAMP_RUN)
 
 run: $(STAMP_RUN)
-	$(PY) -m solver.example A
+	$(PY) -m app
 
 lint: $(STAMP_DEV)
 	$(VENV)/bin/ruff check .

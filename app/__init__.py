@@ -1,0 +1,1 @@
+"""The HTTP service: FastAPI routes over the planning core, with problem-details errors."""

@@ -1,0 +1,32 @@
+# The planner service: uvicorn serving app.main:app on 0.0.0.0:8000 (the application `make run` serves on
+# 127.0.0.1:8000 through `python -m app`). Other settings come from FFPLAN_* variables (app/settings.py).
+FROM python:3.11-slim
+
+ENV PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1
+
+RUN useradd --create-home --uid 10001 --shell /usr/sbin/nologin ffplan
+
+WORKDIR /srv/ffplan
+
+# Dependencies first, in their own cached layer: only pyproject.toml decides it.
+COPY pyproject.toml ./
+RUN python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies']))" \
+        > /tmp/requirements.txt \
+    && pip install --no-cache-dir -r /tmp/requirements.txt \
+    && rm /tmp/requirements.txt
+
+# Then the code.
+COPY solver/ solver/
+COPY schemas/ schemas/
+COPY figures/ figures/
+COPY app/ app/
+
+USER 10001
+EXPOSE 8000
+
+HEALTHCHECK --interval=30s --timeout=5s --start-period=30s --retries=3 \
+    CMD ["python", "-c", "import sys, urllib.request; sys.exit(urllib.request.urlopen('http://127.0.0.1:8000/healthz', timeout=4).status != 200)"]
+
+CMD ["python", "-m", "uvicorn", "app.main:app", "--host", "0.0.0.0", "--port", "8000", "--no-server-header"]

@@ -1,0 +1,35 @@
+"""Typed FastAPI dependencies: the settings and the solver pool of the running application."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import Depends, Request
+
+from app.pool import SolverPool
+from app.settings import Settings
+from solver import SolverSettings
+
+__all__ = ["PoolDep", "SettingsDep", "SolverSettingsDep", "get_pool", "get_settings", "get_solver_settings"]
+
+
+def get_settings(request: Request) -> Settings:
+    """The settings the application was created with."""
+    settings: Settings = request.app.state.settings
+    return settings
+
+
+def get_pool(request: Request) -> SolverPool:
+    """The application's solver thread pool."""
+    pool: SolverPool = request.app.state.pool
+    return pool
+
+
+def get_solver_settings(settings: Annotated[Settings, Depends(get_settings)]) -> SolverSettings:
+    """The solver options implied by the settings."""
+    return settings.solver_settings()
+
+
+SettingsDep = Annotated[Settings, Depends(get_settings)]
+PoolDep = Annotated[SolverPool, Depends(get_pool)]
+SolverSettingsDep = Annotated[SolverSettings, Depends(get_solver_settings)]

@@ -1,0 +1,117 @@
+"""From a plan request to its figures: the request mapped to a solver call, the result drawn.
+
+The same road as ``POST /v1/plan`` (the request model, :mod:`app.mapping`'s converters and its
+problem details), except that the solver's own :class:`~solver.PlanResult` and
+:class:`~solver.FeasibilityReport` are kept, because the figures are drawn from them. Used by
+``POST /v1/plan/figure`` and by the CLI's ``--figures``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import solver
+from app import mapping
+from figures import FigureKind, ImageFormat, draw_bytes, save_figures
+from schemas import LimitsSpec, PlanRequest
+
+__all__ = ["Solved", "figure_bytes", "solve", "to_limits", "write_figures"]
+
+
+@dataclass(frozen=True)
+class Solved:
+    """A plan request in the solver's terms, with its result and (on demand) its feasibility report."""
+
+    system: solver.System
+    start: solver.Configuration
+    goal: solver.Configuration
+    window: solver.AttitudeWindow | None
+    limits: solver.Limits
+    result: solver.PlanResult
+
+    def report(self, settings: solver.SolverSettings | None = None) -> solver.FeasibilityReport:
+        """The feasibility report of the request's endpoints (422 problem for an unreachable pose)."""
+        try:
+            return solver.feasibility(self.system, self.start, self.goal, self.window, settings)
+        except solver.InputError as error:
+            raise mapping.input_problem(error) from None
+
+
+def to_limits(spec: LimitsSpec) -> solver.Limits:
+    """The solver's limits (rates in rad/s) for the request's ``limits``."""
+    torque = (spec.torque_nm[0], spec.torque_nm[1]) if spec.torque_nm else None
+    rate = (
+        (math.radians(spec.joint_rate_deg_s[0]), math.radians(spec.joint_rate_deg_s[1]))
+        if spec.joint_rate_deg_s
+        else None
+    )
+    return solver.Limits(torque=torque, joint_rate=rate)
+
+
+def solve(request: PlanRequest, settings: solver.SolverSettings | None = None) -> Solved:
+    """Plan ``request``; input the solver refuses raises the same 422 problem as ``/v1/plan``.
+
+    A refused plan is returned (``result.success`` False), not raised: the feasibility map of a
+    refused request can still be drawn.
+    """
+    system = mapping.to_system(request.system)
+    start = mapping.to_start(request.start)
+    goal, window = mapping.to_goal(request.goal)
+    try:
+        limits = to_limits(request.limits)
+        result = solver.plan(
+            start,
+            goal,
+            system=system,
+            duration=request.duration_s,
+            objective=request.objective,
+            b4=request.b4,
+            method=request.method,
+            limits=limits,
+            goal_attitude=window,
+            samples=request.samples,
+            settings=settings,
+        )
+    except solver.InputError as error:
+        raise mapping.input_problem(error) from None
+    return Solved(system, start, goal, window, limits, result)
+
+
+def figure_bytes(
+    request: PlanRequest,
+    kind: FigureKind,
+    fmt: ImageFormat,
+    settings: solver.SolverSettings | None = None,
+) -> bytes:
+    """The figure ``kind`` of ``request`` as PNG or SVG bytes.
+
+    The motion kinds of a refused plan raise the problem ``/v1/plan`` would answer; the feasibility
+    map is drawn for refused plans too (without a chosen point).
+    """
+    solved = solve(request, settings)
+    result = solved.result
+    if kind is FigureKind.FEASIBILITY:
+        report = solved.report(settings)
+        return draw_bytes(kind, fmt, system=solved.system, result=result, report=report)
+    if not result.success:
+        raise mapping.plan_problem(result, request.method, request.objective)
+    return draw_bytes(kind, fmt, system=solved.system, result=result, limits=solved.limits)
+
+
+def write_figures(
+    solved: Solved,
+    directory: Path,
+    fmt: ImageFormat = ImageFormat.PNG,
+    settings: solver.SolverSettings | None = None,
+) -> list[Path]:
+    """Every figure of ``solved`` that can be drawn, written to ``directory``; the paths written."""
+    return save_figures(
+        directory,
+        system=solved.system,
+        result=solved.result,
+        report=solved.report(settings),
+        limits=solved.limits,
+        fmt=fmt,
+    )

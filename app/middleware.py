@@ -1,0 +1,99 @@
+"""A pure ASGI middleware that refuses request bodies over the size limit with 413 problem details.
+
+Both the declared ``Content-Length`` and the bytes actually received are checked (a chunked body has
+no length); an accepted body is buffered and replayed to the application.
+"""
+
+from __future__ import annotations
+
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from app.errors import ApiProblem
+
+__all__ = ["BodySizeLimitMiddleware"]
+
+
+class BodySizeLimitMiddleware:
+    """413 ``payload_too_large`` for bodies over ``max_body_bytes``; everything else passes through."""
+
+    def __init__(self, app: ASGIApp, max_body_bytes: int) -> None:
+        self.app = app
+        self.max_body_bytes = max_body_bytes
+        #: Bytes of an oversized body still read (and dropped) before answering, so clients see the answer.
+        self.drain_limit = max(16 * max_body_bytes, 16 * 1024 * 1024)
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Check the body of an HTTP request, then run the application with it replayed."""
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        declared = None
+        for name, value in scope.get("headers", ()):
+            if name == b"content-length":
+                try:
+                    declared = int(value)
+                except ValueError:
+                    declared = None
+        if declared is not None and declared > self.max_body_bytes:
+            await self._drain(receive, 0)
+            await self._refuse(scope, send, f"the request body declares {declared} bytes")
+            return
+        chunks: list[bytes] = []
+        size = 0
+        more = True
+        while more:
+            message = await receive()
+            if message["type"] == "http.disconnect":
+                return
+            body = message.get("body", b"")
+            size += len(body)
+            more = bool(message.get("more_body", False))
+            if size > self.max_body_bytes:
+                if more:
+                    await self._drain(receive, size)
+                await self._refuse(scope, send, f"the request body has more than {self.max_body_bytes} bytes")
+                return
+            chunks.append(body)
+        replayed = False
+        whole = b"".join(chunks)
+
+        async def replay() -> Message:
+            """The buffered body once, then the client's next messages (its disconnect)."""
+            nonlocal replayed
+            if not replayed:
+                replayed = True
+                return {"type": "http.request", "body": whole, "more_body": False}
+            return await receive()
+
+        await self.app(scope, replay, send)
+
+    async def _drain(self, receive: Receive, seen: int) -> None:
+        """Read and drop the rest of the body, up to :attr:`drain_limit` bytes."""
+        while seen <= self.drain_limit:
+            message = await receive()
+            if message["type"] != "http.request":
+                return
+            seen += len(message.get("body", b""))
+            if not message.get("more_body", False):
+                return
+
+    async def _refuse(self, scope: Scope, send: Send, what: str) -> None:
+        problem = ApiProblem(
+            413,
+            "payload_too_large",
+            f"{what}; the limit is {self.max_body_bytes} bytes",
+            max_body_bytes=self.max_body_bytes,
+        ).to_model(scope.get("path"))
+        body = problem.model_dump_json(exclude_none=True).encode()
+        await send(
+            {
+                "type": "http.response.start",
+                "status": 413,
+                "headers": [
+                    (b"content-type", b"application/problem+json"),
+                    (b"content-length", str(len(body)).encode()),
+                    (b"connection", b"close"),
+                ],
+            }
+        )
+        await send({"type": "http.response.body", "body": body})

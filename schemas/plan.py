@@ -1,0 +1,195 @@
+"""POST /v1/plan: the planning request and the planned manoeuvre."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, Strict, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
+
+from schemas._base import ApiModel, ResponseModel
+from schemas.configuration import GoalConfiguration, StartConfiguration
+from schemas.system import TABLE1, SystemSpec
+from solver import Method, Objective
+
+__all__ = [
+    "MAX_SAMPLES",
+    "BoundsDeg",
+    "CertificateOut",
+    "LimitsSpec",
+    "PlanRequest",
+    "PlanResponse",
+    "SegmentOut",
+    "SolverOut",
+    "TrajectoryOut",
+]
+
+#: Largest number of trajectory samples one request may ask for.
+MAX_SAMPLES = 20001
+
+Torque = Annotated[float, Strict(), Field(gt=0.0, le=1e9, allow_inf_nan=False)]
+Rate = Annotated[float, Strict(), Field(gt=0.0, le=1e6, allow_inf_nan=False)]
+
+
+class LimitsSpec(ApiModel):
+    """Actuator limits; null (or absent) means unlimited."""
+
+    torque_nm: Annotated[list[Torque], Field(min_length=2, max_length=2)] | None = Field(
+        default=None,
+        description="Torque limits [|τ1|, |τ2|] [N m], each > 0; needed by objective min_time.",
+    )
+    joint_rate_deg_s: Annotated[list[Rate], Field(min_length=2, max_length=2)] | None = Field(
+        default=None,
+        description="Joint rate limits [|q̇1|, |q̇2|] [deg/s], each > 0.",
+    )
+
+
+def _error(loc: tuple[str, ...], kind: str, message: str, value: object) -> ValidationError:
+    return ValidationError.from_exception_data(
+        "PlanRequest", [InitErrorDetails(type=PydanticCustomError(kind, message), loc=loc, input=value)]
+    )
+
+
+class PlanRequest(ApiModel):
+    """A planning request: from ``start`` to ``goal`` in ``duration_s`` seconds."""
+
+    system: SystemSpec = Field(default=TABLE1, description="The robot; default: the paper's Table 1 system.")
+    start: StartConfiguration = Field(description="Start configuration (joint or end-effector form).")
+    goal: GoalConfiguration = Field(
+        description="Goal configuration (joint or end-effector form); its theta0_deg may be null (free final "
+        "attitude) or replaced by theta0_window_deg."
+    )
+    duration_s: Annotated[float, Strict()] = Field(
+        default=10.0,
+        ge=0.01,
+        le=1e5,
+        allow_inf_nan=False,
+        description="Manoeuvre duration [s], 0.01 to 1e5 (ignored by objective min_time, which reports the "
+        "shortest one).",
+    )
+    objective: Objective = Field(
+        default=Objective.MIN_PEAK_TORQUE,
+        description="What the optimiser minimises: min_peak_torque, min_torque_squared, min_time (needs "
+        "limits.torque_nm) or fixed_b4 (needs b4).",
+    )
+    b4: Annotated[float, Strict()] | None = Field(
+        default=None,
+        ge=-1e9,
+        le=1e9,
+        allow_inf_nan=False,
+        description="Leading coefficient b4 of the quartic u(w) [kg m²/rad³, w in rad]; required by, "
+        "and only allowed with, objective fixed_b4.",
+    )
+    method: Method = Field(
+        default=Method.AUTO,
+        description="auto (single step, else three steps), single_step (only one smooth step) or three_step.",
+    )
+    limits: LimitsSpec = Field(default=LimitsSpec(), description="Actuator limits.")
+    samples: Annotated[int, Strict()] = Field(
+        default=201,
+        ge=2,
+        le=MAX_SAMPLES,
+        description=f"Number of evenly spaced trajectory samples returned, 2 to {MAX_SAMPLES}.",
+    )
+
+    @model_validator(mode="after")
+    def _objective_needs(self) -> PlanRequest:
+        if self.objective is Objective.FIXED_B4 and self.b4 is None:
+            raise _error(("b4",), "missing", "Field required: objective fixed_b4 needs a value for b4", None)
+        if self.objective is not Objective.FIXED_B4 and self.b4 is not None:
+            raise _error(
+                ("b4",), "unused_b4", "b4 is only used with objective fixed_b4; leave it null", self.b4
+            )
+        if self.objective is Objective.MIN_TIME and self.limits.torque_nm is None:
+            raise _error(
+                ("limits", "torque_nm"),
+                "missing",
+                "Field required: objective min_time needs torque limits",
+                None,
+            )
+        return self
+
+
+class BoundsDeg(ResponseModel):
+    """Bounds on the base rotation Δθ0 = θ0_fin − θ0_in [deg]."""
+
+    paper: list[float] = Field(description="The paper's bounds [lo, hi] [deg] (any path).")
+    tight: list[float] = Field(
+        description="The tight bounds [lo, hi] [deg]: attained, for every manoeuvre with θ1 monotonic."
+    )
+
+
+class CertificateOut(ResponseModel):
+    """The exact range of x = cos q2 over the whole motion (the restriction |x| <= 1)."""
+
+    x_min: float = Field(description="Smallest x = cos q2 along the motion (dimensionless).")
+    x_max: float = Field(description="Largest x = cos q2 along the motion (dimensionless).")
+    exact: bool = Field(description="True when computed from the polynomial's extrema, not from a grid.")
+
+
+class SegmentOut(ResponseModel):
+    """One rest-to-rest step of the manoeuvre."""
+
+    kind: Literal["quartic", "locked_elbow", "elbow"] = Field(
+        description="quartic: the paper's smooth step; locked_elbow: q2 held at q2* while θ1 moves; "
+        "elbow: θ1 held while q2 moves."
+    )
+    start_s: float = Field(description="Start time of the step [s].")
+    duration_s: float = Field(description="Duration of the step [s].")
+    q2_start_deg: float = Field(description="Elbow angle q2 at the step's start [deg].")
+    q2_end_deg: float = Field(description="Elbow angle q2 at the step's end [deg].")
+    q2_star_deg: float | None = Field(
+        description="The held elbow angle q2* [deg] of a locked_elbow step; null for the other kinds."
+    )
+    theta0_end_deg: float = Field(description="Base attitude θ0 at the step's end [deg].")
+
+
+class TrajectoryOut(ResponseModel):
+    """The motion at ``samples`` evenly spaced instants; every array has ``samples`` entries."""
+
+    t_s: list[float] = Field(description="Instants [s], from 0 to duration_s.")
+    theta0_deg: list[float] = Field(description="Base attitude θ0 [deg].")
+    theta1_deg: list[float] = Field(description="Link 1 angle θ1 [deg].")
+    theta2_deg: list[float] = Field(description="Link 2 angle θ2 [deg].")
+    q1_deg: list[float] = Field(description="Shoulder joint angle q1 = θ1 − θ0 [deg].")
+    q2_deg: list[float] = Field(description="Elbow joint angle q2 = θ2 − θ1 [deg].")
+    q1_rate_deg_s: list[float] = Field(description="Shoulder joint rate q̇1 [deg/s].")
+    q2_rate_deg_s: list[float] = Field(description="Elbow joint rate q̇2 [deg/s].")
+    tau1_nm: list[float] = Field(description="Shoulder torque τ1 [N m].")
+    tau2_nm: list[float] = Field(description="Elbow torque τ2 [N m].")
+    x_e_m: list[float] = Field(description="End-effector x [m], relative to the system's centre of mass.")
+    y_e_m: list[float] = Field(description="End-effector y [m], relative to the system's centre of mass.")
+
+
+class SolverOut(ResponseModel):
+    """What ran to produce the plan."""
+
+    name: str = Field(description='Solver name: "closed_form" (no numerical solve) or "ipopt".')
+    status: str = Field(description='The solver\'s own status string, e.g. "Solve_Succeeded" or "not_run".')
+    iterations: int = Field(description="Solver iterations (0 for closed form).")
+    solve_time_ms: float = Field(description="Solver wall time [ms].")
+
+
+class PlanResponse(ResponseModel):
+    """A planned manoeuvre (status ok). Refusals are problem details (422/503), never a 200."""
+
+    status: Literal["ok"] = Field(description='Always "ok" in a 200 answer.')
+    method: Literal["single_step", "three_step"] = Field(description="How the manoeuvre is built.")
+    duration_s: float = Field(description="Total duration [s] (for min_time: the shortest one).")
+    theta0_final_deg: float = Field(description="Final base attitude θ0_fin [deg].")
+    b4: float | None = Field(
+        description="Leading coefficient b4 of the quartic u(w) [kg m²/rad³]; null for a three-step plan."
+    )
+    coefficients: list[float] = Field(
+        description="[b4, b3, b2, b1, b0] of u(w) (w = θ1 in rad, u in kg m² rad); empty for a "
+        "three-step plan."
+    )
+    segments: list[SegmentOut] = Field(
+        description="The steps, in order (one for a single step, up to three)."
+    )
+    bounds_deg: BoundsDeg = Field(description="Bounds on Δθ0 = θ0_fin − θ0_in [deg].")
+    certificate: CertificateOut = Field(description="Exact range of x = cos q2 over the motion.")
+    peak_torque_nm: list[float] = Field(description="Peak [|τ1|, |τ2|] [N m].")
+    peak_joint_rate_deg_s: list[float] = Field(description="Peak [|q̇1|, |q̇2|] [deg/s].")
+    trajectory: TrajectoryOut = Field(description="The sampled motion.")
+    solver: SolverOut = Field(description="Solver statistics.")

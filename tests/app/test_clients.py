@@ -1,0 +1,202 @@
+"""Clients of the live server: a generated Python client, schemathesis, and 50 concurrent plans."""
+
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+
+from schemas.examples import PLAN_EXAMPLES
+from tests.app.conftest import LiveServer
+from tests.app.reference import assert_plan_matches, direct_plan
+
+BIN = Path(sys.executable).parent
+
+
+def test_generated_client_plans_example_a(live_server: LiveServer, tmp_path: Path) -> None:
+    """openapi-python-client generates a client from /openapi.json that plans example A."""
+    spec = tmp_path / "openapi.json"
+    spec.write_text(httpx.get(f"{live_server.base_url}/openapi.json", timeout=10).text)
+    package = tmp_path / "ffplan_client"
+    env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}"}
+    run = subprocess.run(
+        [
+            str(BIN / "openapi-python-client"),
+            "generate",
+            "--path",
+            str(spec),
+            "--output-path",
+            str(package),
+            "--meta",
+            "none",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
+    sys.path.insert(0, str(tmp_path))
+    try:
+        client_pkg: Any = importlib.import_module("ffplan_client")
+        models: Any = importlib.import_module("ffplan_client.models")
+        plan_api: Any = importlib.import_module("ffplan_client.api.plan.plan")
+        value = PLAN_EXAMPLES["A"]["value"]
+        request = models.PlanRequest(
+            start=models.JointConfiguration(**value["start"]),
+            goal=models.GoalJointConfiguration(**value["goal"]),
+            duration_s=value["duration_s"],
+            objective=models.Objective(value["objective"]),
+            b4=value["b4"],
+            samples=value["samples"],
+        )
+        with client_pkg.Client(base_url=live_server.base_url, timeout=httpx.Timeout(60.0)) as api:
+            answer = plan_api.sync_detailed(client=api, body=request)
+            assert answer.status_code == 200
+            assert isinstance(answer.parsed, models.PlanResponse)
+            assert_plan_matches(answer.parsed.to_dict(), direct_plan("A"))
+            bad = models.PlanRequest(
+                start=models.JointConfiguration(**value["start"]),
+                goal=models.GoalJointConfiguration(**value["goal"]),
+                samples=1,
+            )
+            refused = plan_api.sync_detailed(client=api, body=bad)
+            assert refused.status_code == 422
+            assert isinstance(refused.parsed, models.ProblemDetail)
+            assert refused.parsed.code == "validation_error"
+    finally:
+        sys.path.remove(str(tmp_path))
+        for name in [m for m in sys.modules if m == "ffplan_client" or m.startswith("ffplan_client.")]:
+            del sys.modules[name]
+
+
+def test_schemathesis_finds_no_server_error(live_server: LiveServer, tmp_path: Path) -> None:
+    """Schemathesis (seeded, bounded) against the live OpenAPI document: no 500, responses conform."""
+    run = subprocess.run(
+        [
+            str(BIN / "schemathesis"),
+            "run",
+            f"{live_server.base_url}/openapi.json",
+            "--checks",
+            "not_a_server_error,response_schema_conformance,content_type_conformance,status_code_conformance",
+            "--phases",
+            "examples,coverage,fuzzing",
+            "--max-examples",
+            "40",
+            "--seed",
+            "20240601",
+            "--workers",
+            "2",
+            "--request-timeout",
+            "60",
+            "--no-shrink",
+            # The figure endpoint (images, matplotlib) is tested with the figures; it is slow to fuzz.
+            "--exclude-path",
+            "/v1/plan/figure",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=600,
+    )
+    assert run.returncode == 0, run.stdout[-8000:] + run.stderr[-4000:]
+    assert "passed" in run.stdout
+
+
+def _comparable(body: dict[str, Any]) -> dict[str, Any]:
+    """A plan answer without its wall time (which differs between runs)."""
+    out: dict[str, Any] = json.loads(json.dumps(body))
+    del out["solver"]["solve_time_ms"]
+    return out
+
+
+def assert_same_answer(actual: Any, expected: Any, where: str = "") -> None:
+    """Equal JSON values; numbers within 1e-9 relative (the optimiser's last bits may differ between
+    threads, see the report on solver reproducibility)."""
+    if isinstance(expected, dict):
+        assert isinstance(actual, dict) and set(actual) == set(expected), where
+        for key in expected:
+            assert_same_answer(actual[key], expected[key], f"{where}.{key}")
+    elif isinstance(expected, list):
+        assert isinstance(actual, list) and len(actual) == len(expected), where
+        for i, (a, e) in enumerate(zip(actual, expected, strict=True)):
+            assert_same_answer(a, e, f"{where}[{i}]")
+    elif isinstance(expected, float) and not isinstance(expected, bool):
+        assert actual == pytest.approx(expected, rel=1e-9, abs=1e-9), where
+    else:
+        assert actual == expected, where
+
+
+#: Sends 50 concurrent plan requests (argv: base URL, JSON file of bodies, output file); run in its own
+#: process so that the /healthz probe of the test is not slowed by the load generator's threads.
+LOAD_SCRIPT = """
+import json, sys
+from concurrent.futures import ThreadPoolExecutor
+import httpx
+base, bodies_file, out_file = sys.argv[1:4]
+bodies = json.load(open(bodies_file))
+limits = httpx.Limits(max_connections=50, max_keepalive_connections=50)
+with httpx.Client(base_url=base, timeout=120.0, limits=limits) as client:
+    def post(i):
+        r = client.post("/v1/plan", json=bodies[i % len(bodies)])
+        return [i, r.status_code, r.json()]
+    with ThreadPoolExecutor(max_workers=50) as pool:
+        results = list(pool.map(post, range(50)))
+json.dump(results, open(out_file, "w"))
+"""
+
+
+def test_fifty_concurrent_plans_and_a_responsive_healthz(live_server: LiveServer, tmp_path: Path) -> None:
+    """50 concurrent plans all succeed with the sequential answers; /healthz answers within 100 ms."""
+    requests = [
+        PLAN_EXAMPLES[name]["value"] for name in ("A", "B", "C", "A_min_peak_torque", "free_attitude")
+    ]
+    with httpx.Client(base_url=live_server.base_url, timeout=120.0) as sequential:
+        expected = [_comparable(sequential.post("/v1/plan", json=r).json()) for r in requests]
+    bodies = tmp_path / "bodies.json"
+    bodies.write_text(json.dumps(requests))
+    out = tmp_path / "results.json"
+    health_ms: list[float] = []
+    with httpx.Client(base_url=live_server.base_url) as probe:
+        probe.get("/healthz")  # open the connection before the load
+        load = subprocess.Popen(
+            [sys.executable, "-c", LOAD_SCRIPT, live_server.base_url, str(bodies), str(out)], cwd=tmp_path
+        )
+        try:
+            deadline = time.monotonic() + 300.0
+            while load.poll() is None and time.monotonic() < deadline:
+                t0 = time.perf_counter()
+                assert probe.get("/healthz", timeout=10.0).status_code == 200
+                health_ms.append((time.perf_counter() - t0) * 1000.0)
+                time.sleep(0.01)
+            assert load.wait(timeout=60) == 0
+        finally:
+            if load.poll() is None:
+                load.kill()
+    results = json.loads(out.read_text())
+    assert len(results) == 50
+    for i, status, body in results:
+        assert status == 200, body
+        assert_same_answer(_comparable(body), expected[i % len(requests)])
+    assert health_ms, "the plans finished before /healthz was probed"
+    print("healthz probes during the load [ms]:", [round(v, 1) for v in health_ms])
+    health_ms.sort()
+    # /healthz within 100 ms while the plans run: required of 95% of the probes (the slowest few get a
+    # generous margin for scheduling noise: the load generator shares the 2 cores with the server).
+    assert health_ms[int(0.95 * (len(health_ms) - 1))] < 100.0, health_ms
+    assert health_ms[-1] < 1000.0, health_ms
+
+
+@pytest.mark.parametrize("path", ["/docs", "/openapi.json"])
+def test_docs_are_served(live_server: LiveServer, path: str) -> None:
+    """The interactive docs and the OpenAPI document are served by the live server."""
+    response = httpx.get(f"{live_server.base_url}{path}", timeout=10)
+    assert response.status_code == 200
