@@ -8,16 +8,15 @@ problem details), except that the solver's own :class:`~solver.PlanResult` and
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import solver
 from app import mapping
 from figures import FigureKind, ImageFormat, draw_bytes, save_figures
-from schemas import LimitsSpec, PlanRequest
+from schemas import PlanRequest
 
-__all__ = ["Solved", "figure_bytes", "solve", "to_limits", "write_figures"]
+__all__ = ["Solved", "figure_bytes", "solve", "write_figures"]
 
 
 @dataclass(frozen=True)
@@ -39,43 +38,17 @@ class Solved:
             raise mapping.input_problem(error) from None
 
 
-def to_limits(spec: LimitsSpec) -> solver.Limits:
-    """The solver's limits (rates in rad/s) for the request's ``limits``."""
-    torque = (spec.torque_nm[0], spec.torque_nm[1]) if spec.torque_nm else None
-    rate = (
-        (math.radians(spec.joint_rate_deg_s[0]), math.radians(spec.joint_rate_deg_s[1]))
-        if spec.joint_rate_deg_s
-        else None
-    )
-    return solver.Limits(torque=torque, joint_rate=rate)
-
-
 def solve(request: PlanRequest, settings: solver.SolverSettings | None = None) -> Solved:
     """Plan ``request``; input the solver refuses raises the same 422 problem as ``/v1/plan``.
 
     A refused plan is returned (``result.success`` False), not raised: the feasibility map of a
     refused request can still be drawn.
     """
+    result = mapping.solve_plan(request, settings)
     system = mapping.to_system(request.system)
     start = mapping.to_start(request.start)
     goal, window = mapping.to_goal(request.goal)
-    try:
-        limits = to_limits(request.limits)
-        result = solver.plan(
-            start,
-            goal,
-            system=system,
-            duration=request.duration_s,
-            objective=request.objective,
-            b4=request.b4,
-            method=request.method,
-            limits=limits,
-            goal_attitude=window,
-            samples=request.samples,
-            settings=settings,
-        )
-    except solver.InputError as error:
-        raise mapping.input_problem(error) from None
+    limits = mapping.to_limits(request.limits)
     return Solved(system, start, goal, window, limits, result)
 
 

@@ -24,6 +24,7 @@ from schemas import (
     DerivedConstants,
     FeasibilityRequest,
     FeasibilityResponse,
+    LimitsSpec,
     PlanRequest,
     PlanResponse,
     SegmentOut,
@@ -47,18 +48,22 @@ __all__ = [
     "feasibility",
     "plan",
     "plan_problem",
+    "solve_plan",
     "system_response",
     "to_goal",
+    "to_limits",
     "to_start",
     "to_system",
 ]
 
-SegmentKind = Literal["quartic", "locked_elbow", "elbow"]
+SegmentKind = Literal["quartic", "locked_elbow", "elbow", "polynomial", "collocation"]
 MethodName = Literal["single_step", "three_step"]
 _SEGMENT_KINDS: dict[str, SegmentKind] = {
     "quartic": "quartic",
     "locked_elbow": "locked_elbow",
     "elbow": "elbow",
+    "polynomial": "polynomial",
+    "collocation": "collocation",
 }
 _METHODS: dict[solver.Method, MethodName] = {
     solver.Method.SINGLE_STEP: "single_step",
@@ -246,26 +251,25 @@ def _plan_response(result: solver.PlanResult) -> PlanResponse:
     )
 
 
-def plan(request: PlanRequest, settings: solver.SolverSettings | None = None) -> PlanResponse:
-    """Plan ``request``; a refusal raises :class:`~app.errors.ApiProblem` (422, or 503 on a timeout)."""
+def to_limits(spec: LimitsSpec) -> solver.Limits:
+    """The solver's limits (rates in rad/s) for the request's ``limits``."""
+    torque = (spec.torque_nm[0], spec.torque_nm[1]) if spec.torque_nm else None
+    rate = (
+        (math.radians(spec.joint_rate_deg_s[0]), math.radians(spec.joint_rate_deg_s[1]))
+        if spec.joint_rate_deg_s
+        else None
+    )
+    return solver.Limits(torque=torque, joint_rate=rate)
+
+
+def solve_plan(request: PlanRequest, settings: solver.SolverSettings | None = None) -> solver.PlanResult:
+    """The solver's result for ``request`` (refusals included); input the solver refuses raises the
+    422 :class:`~app.errors.ApiProblem` naming the API field."""
     system = to_system(request.system)
     start = to_start(request.start)
     goal, window = to_goal(request.goal)
     try:
-        limits = solver.Limits(
-            torque=(request.limits.torque_nm[0], request.limits.torque_nm[1])
-            if request.limits.torque_nm
-            else None,
-            joint_rate=(
-                (
-                    math.radians(request.limits.joint_rate_deg_s[0]),
-                    math.radians(request.limits.joint_rate_deg_s[1]),
-                )
-                if request.limits.joint_rate_deg_s
-                else None
-            ),
-        )
-        result = solver.plan(
+        return solver.plan(
             start,
             goal,
             system=system,
@@ -273,13 +277,21 @@ def plan(request: PlanRequest, settings: solver.SolverSettings | None = None) ->
             objective=request.objective,
             b4=request.b4,
             method=request.method,
-            limits=limits,
+            limits=to_limits(request.limits),
             goal_attitude=window,
             samples=request.samples,
             settings=settings,
+            u_degree=request.u_degree,
+            w_extra=request.w_extra,
+            refine=request.refine,
         )
     except solver.InputError as error:
         raise input_problem(error) from None
+
+
+def plan(request: PlanRequest, settings: solver.SolverSettings | None = None) -> PlanResponse:
+    """Plan ``request``; a refusal raises :class:`~app.errors.ApiProblem` (422, or 503 on a timeout)."""
+    result = solve_plan(request, settings)
     if not result.success:
         raise plan_problem(result, request.method, request.objective)
     return _plan_response(result)

@@ -99,6 +99,20 @@ PLAN_EXAMPLES: dict[str, dict[str, Any]] = {
             "limits": {"torque_nm": [0.5, 0.5]},
         },
     },
+    "richer_family": {
+        "summary": "Example A, minimum ∫τ² dt with a richer family (u of degree 6, w of degree 7)",
+        "value": {
+            "start": _A_START,
+            "goal": _A_GOAL,
+            "objective": "min_torque_squared",
+            "u_degree": 6,
+            "w_extra": 2,
+        },
+    },
+    "refined": {
+        "summary": "Example A, minimum ∫τ² dt refined by direct collocation",
+        "value": {"start": _A_START, "goal": _A_GOAL, "objective": "min_torque_squared", "refine": True},
+    },
     "three_step": {
         "summary": "Three-step manoeuvre (elbow changes sign)",
         "value": {

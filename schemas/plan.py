@@ -91,6 +91,25 @@ class PlanRequest(ApiModel):
         le=MAX_SAMPLES,
         description=f"Number of evenly spaced trajectory samples returned, 2 to {MAX_SAMPLES}.",
     )
+    u_degree: Annotated[int, Strict()] = Field(
+        default=4,
+        ge=4,
+        le=8,
+        description="Degree n of the polynomial u(w) of a single step, 4 to 8 (n − 3 free coefficients); "
+        "4 is the paper's quartic.",
+    )
+    w_extra: Annotated[int, Strict()] = Field(
+        default=0,
+        ge=0,
+        le=4,
+        description="Free coefficients of w(t) = θ1(t) on top of the rest-to-rest quintic, 0 to 4 (degree "
+        "5 + w_extra); 0 is the paper's quintic.",
+    )
+    refine: Annotated[bool, Strict()] = Field(
+        default=False,
+        description="Polish the polynomial plan by direct collocation of the free-floating dynamics "
+        "(objective min_torque_squared only); the certificate is then the momentum residual, not exact.",
+    )
 
     @model_validator(mode="after")
     def _objective_needs(self) -> PlanRequest:
@@ -100,6 +119,15 @@ class PlanRequest(ApiModel):
             raise _error(
                 ("b4",), "unused_b4", "b4 is only used with objective fixed_b4; leave it null", self.b4
             )
+        if self.objective is Objective.FIXED_B4 and (self.u_degree, self.w_extra) != (4, 0):
+            raise _error(
+                ("u_degree",),
+                "paper_family_only",
+                "objective fixed_b4 uses the paper's family: u_degree 4, w_extra 0",
+                self.u_degree,
+            )
+        if self.refine and self.objective is not Objective.MIN_TORQUE_SQUARED:
+            raise _error(("refine",), "refine_objective", "refine needs objective min_torque_squared", True)
         if self.objective is Objective.MIN_TIME and self.limits.torque_nm is None:
             raise _error(
                 ("limits", "torque_nm"),
@@ -130,7 +158,7 @@ class CertificateOut(ResponseModel):
 class SegmentOut(ResponseModel):
     """One rest-to-rest step of the manoeuvre."""
 
-    kind: Literal["quartic", "locked_elbow", "elbow"] = Field(
+    kind: Literal["quartic", "locked_elbow", "elbow", "polynomial", "collocation"] = Field(
         description="quartic: the paper's smooth step; locked_elbow: q2 held at q2* while θ1 moves; "
         "elbow: θ1 held while q2 moves."
     )
@@ -181,14 +209,17 @@ class PlanResponse(ResponseModel):
         description="Leading coefficient b4 of the quartic u(w) [kg m²/rad³]; null for a three-step plan."
     )
     coefficients: list[float] = Field(
-        description="[b4, b3, b2, b1, b0] of u(w) (w = θ1 in rad, u in kg m² rad); empty for a "
-        "three-step plan."
+        description="[b_n, …, b1, b0] of u(w), n = u_degree (the paper's [b4, b3, b2, b1, b0]; w = θ1 in "
+        "rad, u in kg m² rad); empty for a three-step or refined plan."
     )
     segments: list[SegmentOut] = Field(
         description="The steps, in order (one for a single step, up to three)."
     )
     bounds_deg: BoundsDeg = Field(description="Bounds on Δθ0 = θ0_fin − θ0_in [deg].")
-    certificate: CertificateOut = Field(description="Exact range of x = cos q2 over the motion.")
+    certificate: CertificateOut = Field(
+        description="Range of x = cos q2 over the motion: exact for polynomial plans; sampled (exact false) "
+        "for a refined plan, whose own certificate is its momentum residual."
+    )
     peak_torque_nm: list[float] = Field(description="Peak [|τ1|, |τ2|] [N m].")
     peak_joint_rate_deg_s: list[float] = Field(description="Peak [|q̇1|, |q̇2|] [deg/s].")
     trajectory: TrajectoryOut = Field(description="The sampled motion.")

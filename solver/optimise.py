@@ -303,7 +303,8 @@ def _refined_grid(
     if not isinstance(seg, QuarticSegment):
         return np.linspace(0.0, 1.0, n)
     t = np.linspace(0.0, 1.0, 1001)
-    m = seg.evaluate(t)
+    with np.errstate(divide="ignore", invalid="ignore"):  # an unverified step may touch |x| = 1
+        m = seg.evaluate(t)
     curves = [np.abs(m.tau1) / tref[0], np.abs(m.tau2) / tref[1]]
     if rate_limits:
         curves += [(m.d_q1 / rlim[0]) ** 2, (m.d_q2 / rlim[1]) ** 2]
