@@ -39,10 +39,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.pool = SolverPool(settings.threads, settings.request_timeout_s)
     install_handlers(app)
-    for module in (plan, feasibility, systems, health):
+    for module in (plan, figures, feasibility, systems, health, page):
         app.include_router(module.router)
-    app.include_router(figures.router)
-    app.include_router(page.router)
     app.add_middleware(BodySizeLimitMiddleware, max_body_bytes=settings.max_body_bytes)
     install_openapi(app)
     return app
