@@ -49,7 +49,7 @@ from solver.feasibility import single_step_range
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import Coefficients, System
 from solver.motion import Motion, motion_from_paths
-from solver.optimise import OptimiseOutcome, optimise_single_step
+from solver.optimise import OptimiseOutcome, optimise_single_step, peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import SegmentKind, Trajectory
@@ -882,7 +882,7 @@ def _optimise(
             for stage in range(2 if key.peak_nodes else 1):
                 if stage == 1:
                     seg1 = FamilySegment(_path_of(problem, shape, z, a_scale), duration, 0.0, 0.0, 0.0)
-                    grid = _peak_grid(seg1, key.peak_nodes, tref, rlim, key.rate_limits)
+                    grid = peak_grid(seg1, key.peak_nodes, tref, rlim, key.rate_limits)
                     params = base(margin) + grid.tolist()
                 start = first if stage == 0 else z.tolist()
                 if nlp.peak:
@@ -970,35 +970,6 @@ def _finish(
         shortest = Trajectory((seg,)).shortest_duration(limits.torque, limits.joint_rate)
         seg = FamilySegment(path, shortest, theta0_final, problem.q2_in, problem.q2_fin)
     return seg, dense_cost(seg, objective, limits)
-
-
-def _peak_grid(
-    segment: FamilySegment, n: int, tref: tuple[float, float], rlim: tuple[float, float], rate_limits: bool
-) -> FloatArray:
-    """n instants τ in [0, 1]: a uniform grid on 2/3 of them, the rest on the largest local maxima of
-    |τj|/ref_j (and |q̇j|/q̇max_j when rates are limited) of ``segment`` (found on a 1001-point grid),
-    three instants per peak."""
-    tau = np.linspace(0.0, 1.0, 1001)
-    m = segment.evaluate(tau * segment.duration)
-    curves = [np.abs(m.tau1) / tref[0], np.abs(m.tau2) / tref[1]]
-    if rate_limits:
-        curves += [np.abs(m.d_q1) / rlim[0], np.abs(m.d_q2) / rlim[1]]
-    peaks: list[tuple[float, float]] = []
-    for c in curves:
-        if not np.all(np.isfinite(c)):
-            return np.linspace(0.0, 1.0, n)
-        idx = np.flatnonzero((c[1:-1] >= c[:-2]) & (c[1:-1] >= c[2:])) + 1
-        peaks += [(float(c[i]), float(tau[i])) for i in idx]
-    peaks.sort(reverse=True)
-    n_uniform = max(3, (2 * n) // 3)
-    slots = n - n_uniform
-    delta = 0.5 / (n_uniform - 1)
-    extra: list[float] = []
-    for _, tp in peaks[: max(1, slots // 3)]:
-        extra += [tp - delta, tp, tp + delta]
-    while len(extra) < slots:
-        extra.append(peaks[0][1] if peaks else 0.5)
-    return np.asarray(np.concatenate((np.linspace(0.0, 1.0, n_uniform), np.clip(extra[:slots], 0.0, 1.0))))
 
 
 def _path_of(problem: SingleStepProblem, shape: FamilyShape, z: FloatArray, a_scale: float) -> FamilyPath:

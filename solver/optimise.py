@@ -25,10 +25,10 @@ from solver.model import Coefficients
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
-from solver.segments import QuarticSegment, Trajectory
+from solver.segments import QuarticSegment, Segment, Trajectory
 from solver.single_step import SingleStepProblem
 
-__all__ = ["OptimiseOutcome", "optimise_single_step", "solver_builds"]
+__all__ = ["OptimiseOutcome", "optimise_single_step", "peak_grid", "solver_builds"]
 
 #: Limits are enforced on the grid this much inside, so that the dense check after the solve passes.
 LIMIT_SAFETY = 1e-3
@@ -297,14 +297,23 @@ def _refined_grid(
     rlim: tuple[float, float],
     rate_limits: bool,
 ) -> np.ndarray[Any, np.dtype[np.float64]]:
-    """n instants in [0, 1]: a uniform grid on 2/3 of them, the rest on the largest local maxima of
-    |τ_j|/ref_j (and of the rates when they are limited) of the step (b4, θ0_fin), three per peak."""
+    """The refined grid of :func:`peak_grid` for the quartic step (b4, θ0_fin)."""
     seg = problem.segment(b4, theta0_final, 1.0)
     if not isinstance(seg, QuarticSegment):
         return np.linspace(0.0, 1.0, n)
+    return peak_grid(seg, n, tref, rlim, rate_limits)
+
+
+def peak_grid(
+    segment: Segment, n: int, tref: tuple[float, float], rlim: tuple[float, float], rate_limits: bool
+) -> np.ndarray[Any, np.dtype[np.float64]]:
+    """n instants τ in [0, 1] for the second pass of a peak objective: a uniform grid on 2/3 of them,
+    the rest on the largest local maxima of |τ_j|/ref_j (and of (q̇_j/q̇max_j)² when rates are
+    limited, the same units as the epigraph) of ``segment`` on a 1001-point grid, three per peak.
+    A segment that is not finite everywhere (an unverified candidate) gets the uniform grid."""
     t = np.linspace(0.0, 1.0, 1001)
     with np.errstate(divide="ignore", invalid="ignore"):  # an unverified step may touch |x| = 1
-        m = seg.evaluate(t)
+        m = segment.evaluate(t * segment.duration)
     curves = [np.abs(m.tau1) / tref[0], np.abs(m.tau2) / tref[1]]
     if rate_limits:
         curves += [(m.d_q1 / rlim[0]) ** 2, (m.d_q2 / rlim[1]) ** 2]
