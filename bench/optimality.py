@@ -33,52 +33,25 @@ from functools import partial
 from pathlib import Path
 from typing import Any, TypeVar
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import solver  # noqa: E402
-from solver import AttitudeWindow, JointConfig, Objective, resolve_endpoints  # noqa: E402
+from solver import JointConfig, Objective, resolve_endpoints  # noqa: E402
 from solver.families import FamilyShape, plan_family  # noqa: E402
 from solver.refine import refine  # noqa: E402
 from solver.segments import Trajectory  # noqa: E402
 from tests.solver.reference_optimum import reference_optimum  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from cases import EXAMPLES, random_requests  # noqa: E402
+
 TABLE1 = solver.System.table1()
 DURATION = 10.0
-r = math.radians
-EXAMPLES = {
-    "A": (JointConfig(r(-50), r(30), r(60)), JointConfig(0.0, r(-60), r(30))),
-    "B": (JointConfig(0.0, r(50), r(40)), JointConfig(0.0, r(80), r(-90))),
-}
 BEST = FamilyShape(8, 4)
 MIDDLE = FamilyShape(6, 2)
 T = TypeVar("T")
-
-
-def random_requests(n: int, seed: int = 6) -> list[tuple[JointConfig, JointConfig]]:
-    """n seeded random requests: q2 keeps its sign and stays 10° away from 0 and π, |Δθ1| >= 10°, and
-    θ0_fin lies at 30-70% of the single-step range (so that the paper's family has an answer)."""
-    rng = np.random.default_rng(seed)
-    out: list[tuple[JointConfig, JointConfig]] = []
-    while len(out) < n:
-        sign = 1.0 if rng.random() < 0.5 else -1.0
-        t1 = float(rng.uniform(-2.0, 2.0))
-        start = JointConfig(float(rng.uniform(-1.0, 1.0)), t1, t1 + sign * float(rng.uniform(0.2, 2.9)))
-        d1 = float(rng.uniform(-2.0, 2.0))
-        if abs(d1) < 0.2:
-            continue
-        g1 = t1 + d1
-        goal = JointConfig(0.0, g1, g1 + sign * float(rng.uniform(0.2, 2.9)))
-        report = solver.feasibility(TABLE1, start, goal, goal_attitude=AttitudeWindow.free())
-        window = report.single_step.theta0_final_range
-        if not report.single_step.feasible or window is None or window.hi - window.lo < 1e-3:
-            continue
-        theta = window.lo + float(rng.uniform(0.3, 0.7)) * (window.hi - window.lo)
-        out.append((start, JointConfig(theta, goal.theta1, goal.theta2)))
-    return out
 
 
 def timed(call: Callable[[], T], repeats: int) -> tuple[list[T], float]:
@@ -183,7 +156,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "optimality.json")
     args = parser.parse_args()
     cases = [(name, *pair) for name, pair in EXAMPLES.items()]
-    cases += [(f"R{i:02d}", *pair) for i, pair in enumerate(random_requests(args.requests))]
+    cases += [(f"R{i:02d}", *pair) for i, pair in enumerate(random_requests(args.requests, seed=6))]
     measure("warm-up", *EXAMPLES["A"], repeats=1)  # builds every NLP before anything is timed
     began = time.perf_counter()
     rows = [measure(name, start, goal, args.repeats) for name, start, goal in cases]

@@ -14,6 +14,7 @@ import argparse
 import json
 import math
 import statistics
+import sys
 import time
 from collections.abc import Callable
 from functools import partial
@@ -22,37 +23,13 @@ from pathlib import Path
 import numpy as np
 
 import solver
-from solver import AttitudeWindow, JointConfig, Limits, Objective, SingleStepProblem, resolve_endpoints
+from solver import JointConfig, Limits, Objective, SingleStepProblem, resolve_endpoints
 from solver.segments import Trajectory
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from cases import EXAMPLES, random_requests
+
 TABLE1 = solver.System.table1()
-r = math.radians
-EXAMPLES = {
-    "A": (JointConfig(r(-50), r(30), r(60)), JointConfig(0.0, r(-60), r(30))),
-    "B": (JointConfig(0.0, r(50), r(40)), JointConfig(0.0, r(80), r(-90))),
-}
-
-
-def random_requests(n: int, seed: int = 7) -> list[tuple[JointConfig, JointConfig]]:
-    """n seeded random requests whose θ0_fin lies inside the single-step range (LP, 30-70 %)."""
-    rng = np.random.default_rng(seed)
-    out: list[tuple[JointConfig, JointConfig]] = []
-    while len(out) < n:
-        sign = 1.0 if rng.random() < 0.5 else -1.0
-        t1 = float(rng.uniform(-2, 2))
-        start = JointConfig(float(rng.uniform(-1, 1)), t1, t1 + sign * float(rng.uniform(0.2, 2.9)))
-        d1 = float(rng.uniform(-2.0, 2.0))
-        if abs(d1) < 0.2:
-            continue
-        g1 = t1 + d1
-        goal = JointConfig(0.0, g1, g1 + sign * float(rng.uniform(0.2, 2.9)))
-        rep = solver.feasibility(TABLE1, start, goal, goal_attitude=AttitudeWindow.free())
-        rng_t = rep.single_step.theta0_final_range
-        if not rep.single_step.feasible or rng_t is None or rng_t.width < 1e-3:
-            continue
-        theta = rng_t.lo + float(rng.uniform(0.3, 0.7)) * rng_t.width
-        out.append((start, JointConfig(theta, goal.theta1, goal.theta2)))
-    return out
 
 
 def dense_scan(start: JointConfig, goal: JointConfig, n: int = 2000) -> float:
@@ -92,7 +69,7 @@ def main() -> None:
     parser.add_argument("--scan-cases", type=int, default=10, help="random cases also timed with the scan")
     parser.add_argument("--out", type=Path, default=Path("bench/results/plan_latency.json"))
     args = parser.parse_args()
-    cases = list(EXAMPLES.values()) + random_requests(args.requests)
+    cases = list(EXAMPLES.values()) + random_requests(args.requests, seed=7)
     objectives = {
         "min_peak_torque": {"objective": Objective.MIN_PEAK_TORQUE},
         "min_torque_squared": {"objective": Objective.MIN_TORQUE_SQUARED},
