@@ -13,7 +13,7 @@ from typing import Any
 
 from solver.model import Coefficients
 
-__all__ = ["base_acceleration", "base_rate", "joint_torques", "momentum"]
+__all__ = ["arm_loads", "base_acceleration", "base_rate", "elbow_rates", "joint_torques", "momentum"]
 
 #: A number, a numpy array or a CasADi expression.
 N = Any
@@ -56,3 +56,23 @@ def momentum(k: Coefficients, c2: N, d_theta0: N, d_theta1: N, d_theta2: N) -> N
         k.alpha0 * d_theta0 + (k.alpha1 + k.alpha3 * c2) * d_theta1 + (k.alpha2 + k.alpha3 * c2) * d_theta2
     )
     return out
+
+
+def elbow_rates(x: N, dx_dw: N, ddx_dw: N, s2: N, d_w: N, dd_w: N) -> tuple[N, N]:
+    """q̇2 and q̈2 when cos q2 = x(w) along w = θ1(t) (sin q2 = ``s2``, nonzero):
+    from −sin q2 q2' = x' and −cos q2 q2'² − sin q2 q2'' = x'' (primes: d/dw)."""
+    dq2_dw = -dx_dw / s2
+    ddq2_dw = -(ddx_dw + x * dq2_dw * dq2_dw) / s2
+    d_q2: N = dq2_dw * d_w
+    dd_q2: N = ddq2_dw * d_w * d_w + dq2_dw * dd_w
+    return d_q2, dd_q2
+
+
+def arm_loads(
+    k: Coefficients, c2: N, s2: N, d_theta1: N, dd_theta1: N, d_q2: N, dd_q2: N
+) -> tuple[N, N, N, N]:
+    """(θ̈0, τ1, τ2, q̇1) of a motion given by θ1 and q2 (values through c2 = cos q2, s2 = sin q2)."""
+    dd_theta0 = base_acceleration(k, c2, s2, d_theta1, dd_theta1, d_q2, dd_q2)
+    tau1, tau2 = joint_torques(k, c2, s2, dd_theta0, d_theta1, dd_theta1, dd_theta1 + dd_q2)
+    d_q1: N = d_theta1 - base_rate(k, c2, d_theta1, d_q2)
+    return dd_theta0, tau1, tau2, d_q1

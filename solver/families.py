@@ -43,7 +43,7 @@ from numpy.polynomial import polynomial as npoly
 
 from solver.bounds import BaseRotationBounds, base_rotation_bounds
 from solver.certificate import Certificate
-from solver.dynamics import base_acceleration, base_rate, joint_torques
+from solver.dynamics import arm_loads, elbow_rates
 from solver.errors import InputError
 from solver.feasibility import single_step_range
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
@@ -267,13 +267,8 @@ def _profile(
     x_w = -horner(ddu, xi) / (h * h) * scale
     x_ww = -horner(derivative(ddu), xi) / (h * h * h) * scale
     s2 = sigma * root(1.0 - x * x)
-    dq2_dw = -x_w / s2
-    ddq2_dw = -(x_ww + x * dq2_dw * dq2_dw) / s2
-    d_q2 = dq2_dw * d_w
-    dd_q2 = ddq2_dw * d_w * d_w + dq2_dw * dd_w
-    dd_theta0 = base_acceleration(k, x, s2, d_w, dd_w, d_q2, dd_q2)
-    tau1, tau2 = joint_torques(k, x, s2, dd_theta0, d_w, dd_w, dd_w + dd_q2)
-    d_q1 = d_w - base_rate(k, x, d_w, d_q2)
+    d_q2, dd_q2 = elbow_rates(x, x_w, x_ww, s2, d_w, dd_w)
+    dd_theta0, tau1, tau2, d_q1 = arm_loads(k, x, s2, d_w, dd_w, d_q2, dd_q2)
     return _Profile(xi, x, s2, d_w, dd_w, d_q2, dd_q2, dd_theta0, tau1, tau2, d_q1)
 
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 import numpy.typing as npt
 
-from solver.dynamics import base_acceleration, base_rate, joint_torques
+from solver.dynamics import arm_loads, base_rate
 from solver.model import Coefficients
 
 __all__ = ["Motion", "motion_from_paths"]
@@ -70,9 +70,8 @@ def motion_from_paths(
     th1, d1, dd1 = theta1
     qq2, dq2, ddq2 = q2
     d0 = base_rate(k, c2, d1, dq2)
-    dd0 = base_acceleration(k, c2, s2, d1, dd1, dq2, ddq2)
+    dd0, tau1, tau2, _ = arm_loads(k, c2, s2, d1, dd1, dq2, ddq2)
     dd2 = dd1 + ddq2
-    tau1, tau2 = joint_torques(k, c2, s2, dd0, d1, dd1, dd2)
     theta2 = th1 + qq2
     return Motion(
         t=t,

@@ -20,7 +20,7 @@ import numpy as np
 
 from solver.bounds import Interval
 from solver.certificate import Certificate
-from solver.dynamics import base_acceleration, base_rate, joint_torques
+from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
@@ -116,13 +116,8 @@ def _profiles(z: Any, p: Any, grid: int, time_grid: int) -> tuple[Any, Any, Any,
     dd_omega = h * dds / duration**2
     x, dx, ddx = path.x(omega)
     s2 = sigma * ca.sqrt(ca.fmax(1.0 - x * x, 1e-12))
-    dq2_dw = -dx / s2
-    ddq2_dw = -(ddx + x * dq2_dw * dq2_dw) / s2
-    d_q2 = dq2_dw * d_omega
-    dd_q2 = ddq2_dw * d_omega * d_omega + dq2_dw * dd_omega
-    dd_theta0 = base_acceleration(k, x, s2, d_omega, dd_omega, d_q2, dd_q2)
-    tau1, tau2 = joint_torques(k, x, s2, dd_theta0, d_omega, dd_omega, dd_omega + dd_q2)
-    d_q1 = d_omega - base_rate(k, x, d_omega, d_q2)
+    d_q2, dd_q2 = elbow_rates(x, dx, ddx, s2, d_omega, dd_omega)
+    _, tau1, tau2, d_q1 = arm_loads(k, x, s2, d_omega, dd_omega, d_q2, dd_q2)
     cost_sq = duration * ca.dot(ca.DM(_simpson(time_grid)), tau1 * tau1 + tau2 * tau2)
     uniform = h * ca.DM(np.arange(1, grid + 1) / (grid + 1))
     xs = ca.vertcat(path.x(uniform)[0], x[1:-1])

@@ -9,7 +9,7 @@ from typing import Any
 
 from solver.errors import InputError
 
-__all__ = ["AttitudeWindow", "Limits", "Objective", "SolverSettings"]
+__all__ = ["AttitudeWindow", "Limits", "Objective", "SolverSettings", "ipopt_options"]
 
 
 class Objective(Enum):
@@ -109,13 +109,18 @@ class SolverSettings:
 
     def ipopt_options(self) -> dict[str, Any]:
         """The options dictionary for ``casadi.nlpsol(..., "ipopt", ...)``."""
-        return {
-            "ipopt.print_level": 0,
-            "print_time": 0,
-            "ipopt.sb": "yes",
-            "ipopt.max_iter": self.max_iter,
-            "ipopt.max_cpu_time": self.max_cpu_time,
-            "ipopt.tol": self.tol,
-            "ipopt.acceptable_tol": 1e-7,
-            "ipopt.mu_strategy": "adaptive",
-        }
+        return ipopt_options(self.max_iter, self.max_cpu_time, self.tol, 1e-7)
+
+
+def ipopt_options(max_iter: int, max_cpu_time: float, tol: float, acceptable_tol: float) -> dict[str, Any]:
+    """IPOPT's options for every solve here: silent, bounded in iterations and CPU time [s]."""
+    return {
+        "ipopt.print_level": 0,
+        "print_time": 0,
+        "ipopt.sb": "yes",
+        "ipopt.max_iter": max_iter,
+        "ipopt.max_cpu_time": max_cpu_time,
+        "ipopt.tol": tol,
+        "ipopt.acceptable_tol": acceptable_tol,
+        "ipopt.mu_strategy": "adaptive",
+    }

@@ -47,7 +47,7 @@ from solver.errors import InputError
 from solver.kinematics import JointConfig
 from solver.model import Coefficients, System
 from solver.motion import Motion, motion_from_paths
-from solver.problem import AttitudeWindow, Limits
+from solver.problem import AttitudeWindow, Limits, ipopt_options
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import SegmentKind, Trajectory
 from solver.single_step import check_duration, check_samples
@@ -103,16 +103,7 @@ class RefineSettings:
 
     def ipopt_options(self) -> dict[str, Any]:
         """The options dictionary for ``casadi.nlpsol(..., "ipopt", ...)``."""
-        return {
-            "ipopt.print_level": 0,
-            "print_time": 0,
-            "ipopt.sb": "yes",
-            "ipopt.max_iter": self.max_iter,
-            "ipopt.max_cpu_time": self.max_cpu_time,
-            "ipopt.tol": self.tol,
-            "ipopt.acceptable_tol": max(self.tol, 1e-6),
-            "ipopt.mu_strategy": "adaptive",
-        }
+        return ipopt_options(self.max_iter, self.max_cpu_time, self.tol, max(self.tol, 1e-6))
 
 
 # --------------------------------------------------------------------------------------------------

@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.integrate import simpson
 
+from solver.dynamics import elbow_rates
 from solver.model import Coefficients
 from solver.motion import Motion, motion_from_paths
 from solver.polynomial import QuarticPath, quintic
@@ -103,8 +104,7 @@ class QuarticSegment:
         c2 = np.clip(x, -1.0, 1.0)
         s2 = self.sigma * np.sqrt(np.maximum(0.0, 1.0 - c2 * c2))
         q2 = self.sigma * np.arccos(c2)
-        dq2_dw = -dx / s2
-        ddq2_dw = -(ddx + c2 * dq2_dw * dq2_dw) / s2
+        d_q2, dd_q2 = elbow_rates(c2, dx, ddx, s2, d_omega, dd_omega)
         theta1 = p.w_in + omega
         # θ0 = (u − α2 θ2 − α3 sin q2)/α0, written relative to the start so that no large terms cancel.
         du = p.u(omega) - p.shifted[4]
@@ -118,7 +118,7 @@ class QuarticSegment:
             np.asarray(t, dtype=float),
             theta0,
             (theta1, d_omega, dd_omega),
-            (q2, dq2_dw * d_omega, ddq2_dw * d_omega**2 + dq2_dw * dd_omega),
+            (q2, d_q2, dd_q2),
             c2,
             s2,
         )
