@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
 from solver.errors import InputError
 from solver.families import FamilyShape, FamilyStart, build_family_plan, optimise_family
-from solver.feasibility import single_step_range
+from solver.feasibility import SingleStepRange, single_step_range
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
 from solver.optimise import optimise_single_step
@@ -170,7 +170,18 @@ class PlanningProblem:
                 theta0_final = problem.locked_theta0_final
             result = problem.build(self.b4, theta0_final, self.duration, self.samples, bounds)
             return self._check_limits(result)
-        feas = single_step_range(self.system, start, goal, self.goal_attitude, self.settings, exact_b4=False)
+        exact = None
+        if self.goal_attitude is None and not (problem.singular_start or problem.singular_end):
+            # θ0_fin fixed: the feasibility map is the b4 interval, computed exactly (tangency roots);
+            # its midpoint is its Chebyshev centre. The LP serves the window case and the refusals.
+            exact = problem.exact_b4_interval(goal.theta0)
+        if exact is not None and math.isfinite(exact.lo) and math.isfinite(exact.hi):
+            centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
+            feas = SingleStepRange(True, PlanStatus.OK, "", None, exact, centre)
+        else:
+            feas = single_step_range(
+                self.system, start, goal, self.goal_attitude, self.settings, exact_b4=False
+            )
         if not feas.feasible or feas.centre is None:
             status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
             if status is PlanStatus.OUTSIDE_BOUNDS:

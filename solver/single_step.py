@@ -7,6 +7,7 @@ plans with fixed b4 and θ0_fin (the paper's mode).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -136,21 +137,14 @@ class SingleStepProblem:
         b = np.asarray(self.path(0.0, 1.0).x(omega)[0], dtype=float) - base
         return a, b, base
 
-    def exact_b4_interval(self, theta0_final: float, inside: float) -> Interval | None:
-        """The exact interval of b4 around ``inside`` whose steps to ``theta0_final`` keep |x| < 1.
-
-        x(ω) = A(ω) b4 + C(ω) with cubics A, C. Moving b4 away from a feasible value, |x| first reaches 1
-        where it touches ±1 at an interior ω with zero slope: A b4 + C = ±1 and A' b4 + C' = 0, so
-        b4 = −C'/A' at a real root ω of A (C' ) − A' (C ∓ 1) = 0 (degree <= 5). The nearest such
-        b4 on each side of ``inside`` bound the interval. None if ``inside`` is itself infeasible.
-        """
-        if not self.certificate(inside, theta0_final).satisfied:
-            return None
+    def tangency_b4s(self, theta0_final: float) -> list[float]:
+        """The b4 at which x touches ±1 with zero slope inside the segment, sorted (see
+        :meth:`exact_b4_interval`): the only values where the certificate can switch."""
         p0 = self.path(0.0, theta0_final).x_polynomial()
         a = self.path(1.0, theta0_final).x_polynomial() - p0
         da, dc = np.polyder(a), np.polyder(p0)
-        lo, hi = -math.inf, math.inf
         span_lo, span_hi = min(0.0, self.h), max(0.0, self.h)
+        out: list[float] = []
         for side in (1.0, -1.0):
             shifted = p0.copy()
             shifted[-1] -= side
@@ -159,17 +153,32 @@ class SingleStepProblem:
                 if abs(root.imag) > 1e-9 * max(1.0, abs(self.h)):
                     continue
                 w = float(root.real)
-                if not span_lo < w < span_hi:
-                    continue
                 slope = float(np.polyval(da, w))
-                if slope == 0.0:
-                    continue
-                b4 = -float(np.polyval(dc, w)) / slope
-                if b4 < inside:
-                    lo = max(lo, b4)
-                elif b4 > inside:
-                    hi = min(hi, b4)
-        return Interval(lo, hi)
+                if span_lo < w < span_hi and slope != 0.0:
+                    out.append(-float(np.polyval(dc, w)) / slope)
+        return sorted(out)
+
+    def exact_b4_interval(self, theta0_final: float, inside: float | None = None) -> Interval | None:
+        """The exact interval of b4 whose steps to ``theta0_final`` keep |x| < 1 (around ``inside`` if
+        given), or None if there is none.
+
+        x(ω) = A(ω) b4 + C(ω) with cubics A, C. Moving b4 away from a feasible value, |x| first reaches 1
+        where it touches ±1 at an interior ω with zero slope: A b4 + C = ±1 and A' b4 + C' = 0, so
+        b4 = −C'/A' at a real root ω of A C' − A' (C ∓ 1) = 0 (degree <= 5). The interval (convex, by
+        method.md fact 1) lies between two consecutive such values; without ``inside``, the midpoints
+        between them are tried with the exact certificate.
+        """
+        cands = self.tangency_b4s(theta0_final)
+        if inside is None:
+            for lo, hi in itertools.pairwise(cands):
+                if hi > lo and self.certificate(0.5 * (lo + hi), theta0_final).satisfied:
+                    return Interval(lo, hi)
+            return None
+        if not self.certificate(inside, theta0_final).satisfied:
+            return None
+        below = [c for c in cands if c < inside]
+        above = [c for c in cands if c > inside]
+        return Interval(max(below, default=-math.inf), min(above, default=math.inf))
 
     def certificate(self, b4: float, theta0_final: float) -> Certificate:
         """The exact certificate of the step (b4, θ0_fin); exact x ≡ ±1 for the locked degenerate step."""

@@ -151,3 +151,17 @@ def test_outside_bounds_is_infeasible_with_reason() -> None:
     assert report.verdict is Verdict.INFEASIBLE
     assert not report.within_bounds
     assert "upper tight bound" in report.reason
+
+
+@pytest.mark.parametrize("name", ["A", "B"])
+def test_exact_interval_without_a_starting_point_matches_the_map(name: str) -> None:
+    """The tangency scan alone finds the same exact b4 interval as the LP-started search."""
+    start, goal = resolve_endpoints(TABLE1, *CASES[name])
+    prob = SingleStepProblem(TABLE1, start, goal)
+    rng = single_step_range(TABLE1, start, goal, None, SETTINGS)
+    alone = prob.exact_b4_interval(goal.theta0)
+    assert rng.b4_range is not None and alone is not None
+    assert alone.lo == pytest.approx(rng.b4_range.lo, rel=1e-12)
+    assert alone.hi == pytest.approx(rng.b4_range.hi, rel=1e-12)
+    beyond = solver.JointConfig(goal.theta0 + math.radians(40.0), goal.theta1, goal.theta2)
+    assert prob.exact_b4_interval(beyond.theta0) is None

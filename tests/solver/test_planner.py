@@ -249,3 +249,19 @@ def test_richer_family_and_refinement_through_plan() -> None:
     _momentum_and_goal_checks(rich, TABLE1, CASES["A"][1].theta0)
     assert refined.plan.samples.theta0[-1] == pytest.approx(CASES["A"][1].theta0, abs=1e-8)
     assert not refined.plan.certificate.exact and refined.plan.certificate.satisfied
+
+
+def test_fixed_attitude_plans_start_from_the_exact_interval(monkeypatch: pytest.MonkeyPatch) -> None:
+    """With θ0_fin fixed, the 1-D feasibility map is the exact b4 interval: no LP runs for a plan whose
+    single step exists, and the optimum is the same as from the LP's centre."""
+    theta = CASES["B"][1].theta0
+    reference = solver.plan(*CASES["B"], goal_attitude=AttitudeWindow(theta, theta))  # the LP's centre
+
+    def no_lp(*args: Any, **kwargs: Any) -> Any:
+        raise AssertionError("the LP ran")
+
+    monkeypatch.setattr(planner_module, "single_step_range", no_lp)
+    result = solver.plan(*CASES["B"])
+    assert result.success and result.plan is not None and reference.plan is not None
+    assert result.plan.b4 == pytest.approx(reference.plan.b4, rel=1e-6)
+    assert max(result.plan.peak_torque) == pytest.approx(max(reference.plan.peak_torque), rel=1e-9)
