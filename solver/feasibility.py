@@ -62,8 +62,10 @@ class PolygonMap:
     Variables are scaled (β = b4·sA, ϑ = θ·sB) so that the constraint rows are of order one. The
     questions asked of the polygon are independent blocks of one LP (a separable objective), so that a
     request costs one solve: ``window_lp`` gives min θ, max θ and the Chebyshev centre; ``fixed_lp``
-    adds, for the goal's θ0_fin, min b4, max b4 and the centre of that interval.
-    Not thread-safe by itself: :func:`polygon_map` hands each thread its own instance.
+    adds, for the goal's θ0_fin, min b4, max b4 and the centre of that interval (on the grid: the
+    reports use the exact interval of :meth:`SingleStepProblem.exact_b4_interval`, and the tests check
+    the two against each other). Not thread-safe by itself: :func:`polygon_map` hands each thread its
+    own instance.
     """
 
     def __init__(self, grid: int) -> None:
@@ -198,12 +200,12 @@ def single_step_range(
     goal: JointConfig,
     window: AttitudeWindow | None,
     settings: SolverSettings,
-    exact_b4: bool = True,
 ) -> SingleStepRange:
     """The feasibility map of single steps for resolved endpoints; ``window`` None fixes θ0_fin.
 
-    ``exact_b4`` False reports the LP's (grid) b4 interval instead of the exact one (the planner
-    needs only the interior point)."""
+    One LP (the window blocks of :class:`PolygonMap`) gives the reachable θ0_fin range and, with a
+    window, the Chebyshev centre of the polygon. With θ0_fin fixed, the map is the b4 interval,
+    computed exactly (:meth:`SingleStepProblem.exact_b4_interval`), and its midpoint is the centre."""
     problem = SingleStepProblem(system, start, goal)
     structure = problem.structure()
     if not structure.ok:
@@ -236,11 +238,6 @@ def single_step_range(
         return SingleStepRange(False, PlanStatus.SINGULAR_ENDPOINT, f"q2 is 0 or π at the {which}")
     pm = polygon_map(settings.grid)
     pm.load(problem, settings.margin, window if window is not None else AttitudeWindow.free())
-    if window is None and pm.solve(fixed=True) is LPStatus.OPTIMAL:
-        centre = pm.centre(fixed=True)
-        exact = problem.exact_b4_interval(goal.theta0, centre[0]) if exact_b4 else None
-        b4_range = pm.b4_range() if exact is None else exact
-        return SingleStepRange(True, PlanStatus.OK, "", pm.theta_range(), b4_range, centre)
     status = pm.solve(fixed=False)
     if status is not LPStatus.OPTIMAL:
         if status is LPStatus.EMPTY:
@@ -251,6 +248,11 @@ def single_step_range(
     t_range = pm.theta_range()
     if window is not None:
         return SingleStepRange(True, PlanStatus.OK, "", t_range, None, pm.centre(fixed=False))
+    # θ0_fin fixed: the b4 interval exactly (tangency roots); its midpoint is its Chebyshev centre.
+    exact = problem.exact_b4_interval(goal.theta0)
+    if exact is not None:
+        centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
+        return SingleStepRange(True, PlanStatus.OK, "", t_range, exact, centre)
     return SingleStepRange(
         False,
         PlanStatus.NO_SINGLE_STEP_SOLUTION,

@@ -179,9 +179,7 @@ class PlanningProblem:
             centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
             feas = SingleStepRange(True, PlanStatus.OK, "", None, exact, centre)
         else:
-            feas = single_step_range(
-                self.system, start, goal, self.goal_attitude, self.settings, exact_b4=False
-            )
+            feas = single_step_range(self.system, start, goal, self.goal_attitude, self.settings)
         if not feas.feasible or feas.centre is None:
             status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
             if status is PlanStatus.OUTSIDE_BOUNDS:

@@ -165,3 +165,21 @@ def test_exact_interval_without_a_starting_point_matches_the_map(name: str) -> N
     assert alone.hi == pytest.approx(rng.b4_range.hi, rel=1e-12)
     beyond = solver.JointConfig(goal.theta0 + math.radians(40.0), goal.theta1, goal.theta2)
     assert prob.exact_b4_interval(beyond.theta0) is None
+
+
+@pytest.mark.parametrize("name", ["A", "B"])
+def test_lp_b4_interval_agrees_with_the_exact_one(name: str) -> None:
+    """The grid LP's b4 interval (|x| <= 1 − margin at grid points) and the exact interval (tangency
+    roots) are computed independently; they agree to the grid's resolution (1% of the width here)."""
+    start, goal = resolve_endpoints(TABLE1, *CASES[name])
+    prob = SingleStepProblem(TABLE1, start, goal)
+    pm = polygon_map(SETTINGS.grid)
+    pm.load(prob, SETTINGS.margin, AttitudeWindow.free())
+    assert pm.solve(fixed=True) is LPStatus.OPTIMAL
+    lp = pm.b4_range()
+    exact = prob.exact_b4_interval(goal.theta0)
+    assert exact is not None
+    width = exact.hi - exact.lo
+    assert abs(lp.lo - exact.lo) < 0.01 * width and abs(lp.hi - exact.hi) < 0.01 * width
+    centre_b4, _ = pm.centre(fixed=True)
+    assert exact.lo < centre_b4 < exact.hi
