@@ -214,6 +214,8 @@ def optimise_single_step(
         lo = theta_range.lo if theta_range is not None else window.lo
         hi = theta_range.hi if theta_range is not None else window.hi
         t_lo, t_hi = max(window.lo, lo), min(window.hi, hi)
+        if t_hi < t_lo:  # a window narrower than the LP's tolerance (down to a single attitude)
+            t_lo = t_hi = min(max(0.5 * (t_lo + t_hi), window.lo), window.hi)
     z_fix = None if fixed_b4 is None else fixed_b4 / b4_scale
     lbx = [-ca.inf if z_fix is None else z_fix, t_lo, 0.0]
     ubx = [ca.inf if z_fix is None else z_fix, t_hi, ca.inf]

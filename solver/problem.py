@@ -86,7 +86,7 @@ class SolverSettings:
     """
 
     margin: float = 1e-3
-    grid: int = 21
+    grid: int = 11
     time_grid: int = 31
     max_iter: int = 200
     max_cpu_time: float = 2.0
