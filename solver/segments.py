@@ -30,12 +30,14 @@ __all__ = [
     "Segment",
     "SegmentKind",
     "Trajectory",
+    "peak_of",
 ]
 
 FloatArray = npt.NDArray[np.float64]
 
-#: Instants per segment at which peak torques and rates are measured.
-PEAK_GRID = 2001
+#: Instants per segment at which peak torques and rates are measured (each peak then refined by a
+#: parabola through its three nearest samples, see :func:`peak_of`).
+PEAK_GRID = 1001
 
 
 class SegmentKind(Enum):
@@ -295,9 +297,24 @@ class Trajectory:
         rate = [0.0, 0.0]
         for seg in self.segments:
             m = seg.evaluate(np.linspace(0.0, seg.duration, PEAK_GRID))
-            tau = [max(tau[0], float(np.max(np.abs(m.tau1)))), max(tau[1], float(np.max(np.abs(m.tau2))))]
-            rate = [max(rate[0], float(np.max(np.abs(m.d_q1)))), max(rate[1], float(np.max(np.abs(m.d_q2))))]
+            tau = [max(tau[0], peak_of(m.tau1)), max(tau[1], peak_of(m.tau2))]
+            rate = [max(rate[0], peak_of(m.d_q1)), max(rate[1], peak_of(m.d_q2))]
         return (tau[0], tau[1]), (rate[0], rate[1])
+
+
+def peak_of(samples: FloatArray) -> float:
+    """max |f| of a smooth f sampled on a uniform grid, refined by the parabola through the largest
+    sample and its neighbours (error O(h⁴) instead of O(h²)); the largest sample at an end is taken as is.
+    """
+    a = np.abs(np.asarray(samples, dtype=float))
+    i = int(np.argmax(a))
+    top = float(a[i])
+    if 0 < i < a.size - 1:
+        y0, y2 = float(a[i - 1]), float(a[i + 1])
+        curvature = y0 - 2.0 * top + y2
+        if curvature < 0.0:
+            top = max(top, top - (y0 - y2) ** 2 / (8.0 * curvature))
+    return top
 
 
 def _shift(m: Motion, t0: float) -> Motion:

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.integrate import simpson
 from scipy.optimize import minimize_scalar
 
 from solver.bounds import BaseRotationBounds, base_rotation_bounds
@@ -21,7 +22,7 @@ from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
 from solver.problem import AttitudeWindow, Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
-from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory
+from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory, peak_of
 from solver.single_step import ROTATION_TOL, check_duration, check_samples, exact_cos_range
 
 __all__ = [
@@ -139,12 +140,8 @@ class ThreeStepManoeuvre:
 
 def _unit_stats(seg: Segment) -> StepStats:
     m = seg.evaluate(np.linspace(0.0, 1.0, PEAK_GRID))
-    energy = float(np.trapezoid(m.tau1**2 + m.tau2**2, m.t))
-    return StepStats(
-        (float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2)))),
-        (float(np.max(np.abs(m.d_q1))), float(np.max(np.abs(m.d_q2)))),
-        energy,
-    )
+    energy = float(simpson(m.tau1**2 + m.tau2**2, x=m.t))
+    return StepStats((peak_of(m.tau1), peak_of(m.tau2)), (peak_of(m.d_q1), peak_of(m.d_q2)), energy)
 
 
 def split_durations(weights: Sequence[float], total: float) -> list[float]:
