@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
@@ -27,9 +28,11 @@ def warm_up(settings: Settings) -> None:
 
 @asynccontextmanager
 async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-    """Warm every worker thread (when the settings say so) before serving; stop the pool afterwards."""
+    """Set the thread switch interval, warm every worker thread (when the settings say so) before
+    serving; stop the pool afterwards."""
     settings: Settings = app.state.settings
     pool: SolverPool = app.state.pool
+    sys.setswitchinterval(settings.switch_interval_s)
     if settings.warmup:
         pool.warm(lambda: warm_up(settings))
     try:

@@ -47,6 +47,13 @@ class Settings(BaseSettings):
         default_factory=_default_threads, ge=1, le=64, description="Worker threads for solves."
     )
     warmup: bool = Field(default=True, description="Solve a small request in each worker thread at startup.")
+    switch_interval_s: float = Field(
+        default=0.0005,
+        gt=0.0,
+        le=0.1,
+        description="Python's thread switch interval [s] (sys.setswitchinterval): shorter hands a finished "
+        "solve back to the event loop sooner (the default 5 ms adds up to milliseconds per request).",
+    )
     log_level: Literal["critical", "error", "warning", "info", "debug"] = Field(
         default="info", description="uvicorn's log level."
     )
