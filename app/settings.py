@@ -17,6 +17,11 @@ def _default_threads() -> int:
     return max(1, min(8, os.cpu_count() or 2))
 
 
+def _default_workers() -> int:
+    """One process per core (up to 4): a process serves one solve at a time under the GIL."""
+    return max(1, min(4, os.cpu_count() or 1))
+
+
 class Settings(BaseSettings):
     """Where the service listens and how hard it works; e.g. ``FFPLAN_PORT=9000``."""
 
@@ -38,10 +43,11 @@ class Settings(BaseSettings):
         "beyond it: 503 solver_timeout.",
     )
     workers: int = Field(
-        default=1,
+        default_factory=_default_workers,
         ge=1,
         le=32,
-        description="uvicorn worker processes (python -m app); each has its own threads.",
+        description="uvicorn worker processes (python -m app; default: one per core, up to 4); each has "
+        "its own threads.",
     )
     threads: int = Field(
         default_factory=_default_threads, ge=1, le=64, description="Worker threads for solves."

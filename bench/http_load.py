@@ -238,7 +238,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "--concurrency", type=int, default=8, help="concurrent connections in the throughput run"
     )
     parser.add_argument("--threads", type=int, default=2, help="the server's solver threads (FFPLAN_THREADS)")
-    parser.add_argument("--workers", type=int, default=1, help="the server's processes (FFPLAN_WORKERS)")
+    parser.add_argument(
+        "--workers", type=int, default=Settings().workers, help="the server's processes (FFPLAN_WORKERS)"
+    )
     parser.add_argument(
         "--out", type=Path, default=ROOT / "bench" / "results", help="folder for the JSON report"
     )
