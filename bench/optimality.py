@@ -4,13 +4,13 @@ For examples A and B and a fixed seeded set of random requests (Table 1 system, 
 min ∫(τ1² + τ2²) dt, θ0_fin fixed inside the single-step range), one run measures:
 
 - the paper's family (``solver.plan``, quartic u, quintic w),
-- the richer families (``solver.families.plan_family``; (8, 4) is the largest and, the families being
-  nested, the best; (6, 2) is shown as a middle one),
+- the richer families (``solver.plan`` with ``u_degree``, ``w_extra``; (8, 4) is the largest and,
+  the families being nested, the best; (6, 2) is shown as a middle one),
 - the refinement (``solver.refine.refine``, warm-started from the (8, 4) plan),
 
 each as its cost (∫τ² on the core's dense grid, :meth:`Trajectory.effort`) over the reference optimum
 (``tests/solver/reference_optimum.py``: the same collocation on a fine mesh, IPOPT to 1e-12), next to
-median wall times: ``total`` is the whole call (endpoints, LP, paper warm start, NLP, certificate,
+median wall times: ``total`` is the whole call (endpoints, feasibility, paper warm start, NLP, certificate,
 sampling), ``nlp`` IPOPT's time inside it. The refinement's total includes its warm start (the (8, 4)
 plan). Each time is the median of ``--repeats`` calls after a warm-up (the NLPs are built once, before
 timing). Targets (issue 6): a richer-family plan within 10% of the optimum in <= 20 ms median; the
@@ -39,7 +39,7 @@ if str(ROOT) not in sys.path:
 
 import solver  # noqa: E402
 from solver import JointConfig, Objective, resolve_endpoints  # noqa: E402
-from solver.families import FamilyShape, plan_family  # noqa: E402
+from solver.families import FamilyShape  # noqa: E402
 from solver.refine import refine  # noqa: E402
 from solver.segments import Trajectory  # noqa: E402
 from tests.solver.reference_optimum import reference_optimum  # noqa: E402
@@ -80,18 +80,25 @@ def measure(name: str, start: JointConfig, goal: JointConfig, repeats: int) -> d
     }
     best_traj: Trajectory | None = None
     for label, shape in (("middle", MIDDLE), ("best", BEST)):
-        families, t_total = timed(partial(plan_family, TABLE1, s, g, shape=shape), repeats)
-        result, outcome = families[-1]
-        if result.plan is None or outcome is None:
+        call = partial(
+            solver.plan,
+            s,
+            g,
+            objective=Objective.MIN_TORQUE_SQUARED,
+            u_degree=shape.u_degree,
+            w_extra=shape.w_extra,
+        )
+        families, t_total = timed(call, repeats)  # the request path: solver.plan with a richer family
+        result = families[-1]
+        if result.plan is None:
             row[label] = {"status": result.status.value}
             continue
         row[label] = {
             "shape": [shape.u_degree, shape.w_extra],
             "cost": result.plan.trajectory.effort(),
             "total_s": t_total,
-            "nlp_s": statistics.median(o.stats.solve_time for _, o in families if o is not None),
-            "iterations": outcome.stats.iterations,
-            "monotonic_w": bool(outcome.certificate.monotonic) if outcome.certificate else None,
+            "nlp_s": statistics.median(r.solver.solve_time for r in families),
+            "iterations": result.solver.iterations,
         }
         if label == "best":
             best_traj = result.plan.trajectory
