@@ -128,24 +128,12 @@ class FamilyShape:
     w_extra: int = 0
 
     def __post_init__(self) -> None:
-        if (
-            isinstance(self.u_degree, bool)
-            or not isinstance(self.u_degree, int | np.integer)
-            or int(self.u_degree) not in U_DEGREES
-        ):
-            raise InputError(
-                "u_degree", self.u_degree, f"must be an integer from {U_DEGREES[0]} to {U_DEGREES[-1]}"
-            )
-        if (
-            isinstance(self.w_extra, bool)
-            or not isinstance(self.w_extra, int | np.integer)
-            or int(self.w_extra) not in W_EXTRAS
-        ):
-            raise InputError(
-                "w_extra", self.w_extra, f"must be an integer from {W_EXTRAS[0]} to {W_EXTRAS[-1]}"
-            )
-        object.__setattr__(self, "u_degree", int(self.u_degree))
-        object.__setattr__(self, "w_extra", int(self.w_extra))
+        for name, allowed in (("u_degree", U_DEGREES), ("w_extra", W_EXTRAS)):
+            value = getattr(self, name)
+            integer = isinstance(value, int | np.integer) and not isinstance(value, bool)
+            if not integer or int(value) not in allowed:
+                raise InputError(name, value, f"must be an integer from {allowed[0]} to {allowed[-1]}")
+            object.__setattr__(self, name, int(value))
 
     @property
     def u_free(self) -> int:
