@@ -6,6 +6,7 @@ pydantic nor matplotlib, and does no I/O.
 
 from solver.bounds import BaseRotationBounds, BoundCheck, Interval, base_rotation_bounds
 from solver.certificate import Certificate, certify
+from solver.cycle_bounds import Attitude, CycleCapacity, CycleRange, cycle_capacity, least_cycles
 from solver.errors import InputError
 from solver.families import U_DEGREES, W_EXTRAS, FamilyShape
 from solver.feasibility import FeasibilityReport, SingleStepRange, Verdict, feasibility
@@ -30,6 +31,7 @@ from solver.three_step import plan_three_step
 __all__ = [
     "U_DEGREES",
     "W_EXTRAS",
+    "Attitude",
     "AttitudeWindow",
     "BaseRotationBounds",
     "Body",
@@ -37,6 +39,8 @@ __all__ = [
     "Certificate",
     "Coefficients",
     "Configuration",
+    "CycleCapacity",
+    "CycleRange",
     "EndEffectorConfig",
     "FamilyShape",
     "FeasibilityReport",
@@ -62,9 +66,11 @@ __all__ = [
     "Verdict",
     "base_rotation_bounds",
     "certify",
+    "cycle_capacity",
     "feasibility",
     "forward_kinematics",
     "inverse_kinematics",
+    "least_cycles",
     "plan",
     "plan_single_step",
     "plan_three_step",

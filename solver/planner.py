@@ -8,10 +8,13 @@ when no single smooth step exists but the request is within the tight bounds.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
+from solver.cycle_bounds import Attitude, CycleRange, check_max_sweep
+from solver.cycles import plan_multi_step, plan_orientation
 from solver.errors import InputError
 from solver.families import FamilyShape, FamilyStart, build_family_plan, optimise_family
 from solver.feasibility import SingleStepRange, single_step_range
@@ -41,6 +44,11 @@ class PlanningProblem:
     within it (the goal's θ0 is then ignored). ``b4`` is needed by, and only used with,
     ``Objective.FIXED_B4``. ``duration`` is the manoeuvre time [s] (for ``min_time``: ignored, the
     result says the shortest). ``samples`` instants are returned.
+
+    ``allow_cycles`` lets ``auto`` plan a multi-cycle manoeuvre (:mod:`solver.cycles`) for a request
+    outside the tight bounds (False: refuse it, as before); ``method`` MULTI_STEP forces one.
+    ``max_sweep`` [rad] caps θ1's travel in any one step of it. ``attitude`` ORIENTATION lets θ0_fin be
+    the goal's θ0 plus any multiple of 2π (the cheapest is planned).
     """
 
     start: Configuration
@@ -57,6 +65,9 @@ class PlanningProblem:
     u_degree: int = 4
     w_extra: int = 0
     refine: bool = False
+    allow_cycles: bool = True
+    max_sweep: float = math.pi
+    attitude: Attitude = Attitude.ANGLE
 
     @property
     def shape(self) -> FamilyShape:
@@ -90,16 +101,37 @@ class PlanningProblem:
             raise InputError("refine", self.refine, "must be true or false")
         if self.refine and self.objective is not Objective.MIN_TORQUE_SQUARED:
             raise InputError("refine", self.refine, "refine needs objective min_torque_squared")
+        check_max_sweep(self.max_sweep)
+        if not isinstance(self.allow_cycles, bool):
+            raise InputError("allow_cycles", self.allow_cycles, "must be true or false")
+        if not isinstance(self.attitude, Attitude):
+            raise InputError("attitude", self.attitude, f"must be one of {[a.value for a in Attitude]}")
+        if self.attitude is Attitude.ORIENTATION and self.goal_attitude is not None:
+            raise InputError("attitude", self.attitude.value, "orientation needs the goal's θ0, not a window")
+        if self.method is Method.MULTI_STEP and self.objective is Objective.FIXED_B4:
+            raise InputError("method", self.method.value, "multi_step cannot use objective fixed_b4")
 
     def solve(self) -> PlanResult:
         """Plan the request; see the module docstring for the flow."""
         self.validate()
         start, goal = resolve_endpoints(self.system, self.start, self.goal)
+        if self.attitude is Attitude.ORIENTATION:
+            rng = CycleRange.for_start(start, self.max_sweep)
+            plain = dataclasses.replace(self, start=start, attitude=Attitude.ANGLE)
+            return plan_orientation(self.system, start, goal, rng, self.method, plain.solve_for)
         bounds = base_rotation_bounds(self.system, start, goal)
         refusal = self._prefilter(start, goal, bounds)
-        if refusal is not None:
+        cycles = self.method is Method.MULTI_STEP or (
+            refusal is not None and self.method is Method.AUTO and self.allow_cycles
+        )
+        if refusal is not None and not cycles:
             return refusal
-        result = self._polynomial(start, goal, bounds)
+        if cycles and self.objective is not Objective.FIXED_B4:
+            result = self._check_limits(self._multi_step(start, goal, bounds))
+        elif refusal is not None:
+            return refusal
+        else:
+            result = self._polynomial(start, goal, bounds)
         if not self.refine or not result.success or result.plan is None:
             return result
         refined = refine_trajectory(
@@ -114,6 +146,30 @@ class PlanningProblem:
         )
         plan = build_refined_plan(refined, start, goal, self.samples, bounds, method=result.plan.method)
         return self._check_limits(plan)
+
+    def solve_for(self, theta0_final: float, method: Method) -> PlanResult:
+        """This request with the goal's θ0 replaced by ``theta0_final`` [rad] and ``method``."""
+        start, goal = resolve_endpoints(self.system, self.start, self.goal)
+        goal = JointConfig(theta0_final, goal.theta1, goal.theta2)
+        return dataclasses.replace(self, start=start, goal=goal, method=method).solve()
+
+    def _multi_step(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
+        """The multi-cycle manoeuvre; with a θ0_fin window, to the window's point nearest the reach."""
+        target = goal.theta0
+        if self.goal_attitude is not None:
+            centre = start.theta0 + 0.5 * (bounds.tight.lo + bounds.tight.hi)
+            target = min(self.goal_attitude.hi, max(self.goal_attitude.lo, centre))
+        return plan_multi_step(
+            self.system,
+            start,
+            JointConfig(target, goal.theta1, goal.theta2),
+            bounds,
+            rng=CycleRange.for_start(start, self.max_sweep),
+            objective=self.objective,
+            limits=self.limits,
+            duration=self.duration,
+            samples=self.samples,
+        )
 
     def _polynomial(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
         """The polynomial plan: one smooth step if one exists (unless three steps are asked for),
@@ -280,6 +336,9 @@ def plan(
     u_degree: int = 4,
     w_extra: int = 0,
     refine: bool = False,
+    allow_cycles: bool = True,
+    max_sweep: float = math.pi,
+    attitude: Attitude = Attitude.ANGLE,
 ) -> PlanResult:
     """Plan a manoeuvre from ``start`` to ``goal``; see :class:`PlanningProblem` for the arguments.
 
@@ -301,4 +360,7 @@ def plan(
         u_degree=u_degree,
         w_extra=w_extra,
         refine=refine,
+        allow_cycles=allow_cycles,
+        max_sweep=max_sweep,
+        attitude=attitude,
     ).solve()

@@ -59,6 +59,7 @@ class Method(Enum):
     AUTO = "auto"
     SINGLE_STEP = "single_step"
     THREE_STEP = "three_step"
+    MULTI_STEP = "multi_step"
 
 
 @dataclass(frozen=True)
@@ -78,7 +79,8 @@ class Plan:
 
     ``trajectory`` evaluates the motion at any instant; ``samples`` holds it at the requested instants.
     ``b4`` and ``coefficients`` ([b4, b3, b2, b1, b0] of u(w), w in rad) describe a quartic single step
-    and are empty for plans without one. ``certificate`` is the exact range of x = cos q2 over the
+    and are empty for plans without one. ``cycle_rotations`` [rad] gives the base rotation of each cycle
+    of a multi-step plan (empty otherwise). ``certificate`` is the exact range of x = cos q2 over the
     whole motion.
     """
 
@@ -92,6 +94,12 @@ class Plan:
     peak_joint_rate: tuple[float, float]
     b4: float | None = None
     coefficients: tuple[float, ...] = ()
+    cycle_rotations: tuple[float, ...] = ()
+
+    @property
+    def cycles(self) -> int:
+        """Number of cycles of a multi-step plan (0 for the other methods)."""
+        return len(self.cycle_rotations)
 
     @property
     def duration(self) -> float:

@@ -100,10 +100,11 @@ def test_outside_bounds_is_refused_before_any_solver(monkeypatch: pytest.MonkeyP
     for name in ("single_step_range", "optimise_single_step", "plan_three_step_optimised"):
         monkeypatch.setattr(planner_module, name, forbidden(name))
     start, goal = CASES["A"]
-    result = solver.plan(start, JointConfig(r(95.0) + start.theta0, goal.theta1, goal.theta2))
+    far = JointConfig(r(95.0) + start.theta0, goal.theta1, goal.theta2)
+    result = solver.plan(start, far, allow_cycles=False)
     assert result.status is PlanStatus.OUTSIDE_BOUNDS
     assert "upper tight bound" in result.message and "beyond" in result.message
-    window = solver.plan(start, goal, goal_attitude=AttitudeWindow(r(60.0), r(70.0)))
+    window = solver.plan(start, goal, goal_attitude=AttitudeWindow(r(60.0), r(70.0)), allow_cycles=False)
     assert window.status is PlanStatus.OUTSIDE_BOUNDS
     assert calls == []
 
@@ -114,7 +115,7 @@ def test_example_c_plans_the_locked_elbow_and_refuses_the_rounded_value() -> Non
     assert result.plan is not None and result.plan.b4 == 0.0
     _momentum_and_goal_checks(result, TABLE1, CASES["C"][1].theta0)
     start, goal = CASES["C"]
-    rounded = solver.plan(start, JointConfig(r(-50.18), goal.theta1, goal.theta2))
+    rounded = solver.plan(start, JointConfig(r(-50.18), goal.theta1, goal.theta2), allow_cycles=False)
     assert rounded.status is PlanStatus.OUTSIDE_BOUNDS
     assert "-50.177" in rounded.message
 
@@ -203,7 +204,8 @@ def test_seeded_random_requests_are_checked_plans_or_explicit_statuses() -> None
         limits = Limits(torque=(1.0, 2.0)) if objective is Objective.MIN_TIME else Limits()
         free = rng.random() < 0.2
         result = solver.plan(start, goal, system=system, objective=objective, limits=limits,
-                             goal_attitude=AttitudeWindow.free() if free else None, samples=51)  # fmt: skip
+                             goal_attitude=AttitudeWindow.free() if free else None, samples=51,
+                             allow_cycles=False)  # fmt: skip
         statuses[result.status.value] = statuses.get(result.status.value, 0) + 1
         assert result.status.message
         if result.solver.name == "ipopt":
