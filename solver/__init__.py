@@ -6,7 +6,7 @@ pydantic nor matplotlib, and does no I/O.
 
 from solver.bounds import BaseRotationBounds, BoundCheck, Interval, base_rotation_bounds
 from solver.certificate import Certificate, certify
-from solver.cycle_bounds import Attitude, CycleCapacity, CycleRange, cycle_capacity, least_cycles
+from solver.cycle_bounds import Attitude, CycleCapacity, CycleRange, CycleReport, cycle_capacity, least_cycles
 from solver.errors import InputError
 from solver.families import U_DEGREES, W_EXTRAS, FamilyShape
 from solver.feasibility import FeasibilityReport, SingleStepRange, Verdict, feasibility
@@ -41,6 +41,7 @@ __all__ = [
     "Configuration",
     "CycleCapacity",
     "CycleRange",
+    "CycleReport",
     "EndEffectorConfig",
     "FamilyShape",
     "FeasibilityReport",

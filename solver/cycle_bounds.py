@@ -32,10 +32,13 @@ __all__ = [
     "Attitude",
     "CycleCapacity",
     "CycleRange",
+    "CycleReport",
     "check_max_sweep",
     "cycle_capacity",
+    "cycle_report",
     "least_cycles",
     "orientation_targets",
+    "window_target",
 ]
 
 #: Relative slack [rad per rad] in the cycle count, so that a request on a bound needs no extra cycle.
@@ -165,3 +168,46 @@ def orientation_targets(
 
     best = min(candidates, key=need)
     return [goal.theta0 + two_pi * m for m in inside], goal.theta0 + two_pi * best
+
+
+@dataclass(frozen=True)
+class CycleReport:
+    """What multi-cycle manoeuvres can do for a request: ``feasible`` when some count reaches the goal's
+    θ0 (``target`` [rad]; for a window, its point nearest the tight bounds' middle), ``cycles`` the least
+    count (None when none reaches), ``per_cycle`` [rad] the largest rotation of one cycle for the system,
+    the elbow range and ``max_sweep`` [rad]; ``detail`` says why not when not feasible."""
+
+    feasible: bool
+    cycles: int | None
+    per_cycle: float
+    max_sweep: float
+    target: float
+    detail: str = ""
+
+
+def window_target(
+    window_lo: float, window_hi: float, start: JointConfig, goal: JointConfig, system: System
+) -> float:
+    """The θ0_fin [rad] a multi-cycle manoeuvre aims at for a window: its point nearest the middle of the
+    tight bounds (the fewest cycles; none when the window meets the bounds)."""
+    k = system.coefficients
+    d1 = goal.theta1 - start.theta1
+    middle = start.theta0 + k.delta_theta02(start.q2, goal.q2) + 0.5 * (k.f1(1.0) + k.f1(-1.0)) * d1
+    return min(window_hi, max(window_lo, middle))
+
+
+def cycle_report(system: System, start: JointConfig, goal: JointConfig, rng: CycleRange) -> CycleReport:
+    """The :class:`CycleReport` for resolved endpoints; the goal's θ0 is the target."""
+    cap = cycle_capacity(system, rng)
+    d1 = goal.theta1 - start.theta1
+    e = cap.excess(goal.theta0 - start.theta0, system.coefficients.delta_theta02(start.q2, goal.q2), d1)
+    n = least_cycles(cap, e, d1)
+    detail = ""
+    if n is None:
+        detail = (
+            f"the final approach turns θ1 by {math.degrees(d1):.6g}°, more than max_sweep = "
+            f"{math.degrees(rng.max_sweep):.6g}°"
+            if abs(d1) > rng.max_sweep
+            else "the elbow range allows no cycle"
+        )
+    return CycleReport(n is not None, n, cap.per_cycle, rng.max_sweep, goal.theta0, detail)

@@ -18,6 +18,15 @@ import numpy as np
 import numpy.typing as npt
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, BoundCheck, Interval, base_rotation_bounds
+from solver.cycle_bounds import (
+    Attitude,
+    CycleRange,
+    CycleReport,
+    check_max_sweep,
+    cycle_report,
+    orientation_targets,
+    window_target,
+)
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
 from solver.problem import AttitudeWindow, SolverSettings
@@ -53,6 +62,7 @@ class Verdict(Enum):
 
     SINGLE_STEP = "single_step"
     THREE_STEP = "three_step"
+    MULTI_STEP = "multi_step"
     INFEASIBLE = "infeasible"
 
 
@@ -266,7 +276,8 @@ def single_step_range(
 class FeasibilityReport:
     """Answer to "can this request be flown, and how?" (radians).
 
-    ``delta_theta0`` is None when the final attitude is free or a window.
+    ``delta_theta0`` is None when the final attitude is free or a window. ``cycles`` says what
+    multi-cycle manoeuvres do (None when they are not allowed).
     """
 
     start: JointConfig
@@ -280,6 +291,7 @@ class FeasibilityReport:
     three_step_feasible: bool
     verdict: Verdict
     reason: str
+    cycles: CycleReport | None = None
 
     @property
     def delta_theta1(self) -> float:
@@ -298,15 +310,32 @@ def feasibility(
     goal: Configuration,
     goal_attitude: AttitudeWindow | None = None,
     settings: SolverSettings | None = None,
+    *,
+    allow_cycles: bool = True,
+    max_sweep: float = math.pi,
+    attitude: Attitude = Attitude.ANGLE,
 ) -> FeasibilityReport:
     """Bounds (paper and tight), the single-step θ0_fin range and b4 interval, and a verdict.
 
     ``goal_attitude`` frees the final attitude within a window (``AttitudeWindow.free()``: entirely);
     None asks for the goal's θ0 exactly. Unreachable attitudes are answers (verdict ``infeasible``), not
-    errors; invalid input raises :class:`~solver.errors.InputError`.
+    errors; invalid input raises :class:`~solver.errors.InputError`. Beyond the tight bounds, the verdict
+    is ``multi_step`` when ``allow_cycles`` and some count of cycles (sweeps <= ``max_sweep`` [rad])
+    reaches the goal; ``attitude`` ORIENTATION reports on the cheapest equivalent θ0 (θ0 + 2πm).
     """
     settings = settings or SolverSettings()
     s, g = resolve_endpoints(system, start, goal)
+    rng = CycleRange.for_start(s, check_max_sweep(max_sweep))
+    if attitude is Attitude.ORIENTATION and goal_attitude is None:
+        g = JointConfig(orientation_target(system, s, g, rng, settings), g.theta1, g.theta2)
+    cycles: CycleReport | None = None
+    if allow_cycles:
+        aim = g
+        if goal_attitude is not None:
+            aim = JointConfig(
+                window_target(goal_attitude.lo, goal_attitude.hi, s, g, system), g.theta1, g.theta2
+            )
+        cycles = cycle_report(system, s, aim, rng)
     bounds = base_rotation_bounds(system, s, g)
     if goal_attitude is None:
         check: BoundCheck | None = bounds.check(g.theta0 - s.theta0)
@@ -327,8 +356,15 @@ def feasibility(
             f"{math.degrees(s.theta0 + bounds.tight.hi):.6g}°]"
         )
         single = SingleStepRange(False, PlanStatus.OUTSIDE_BOUNDS, reason)
+        verdict = Verdict.INFEASIBLE
+        if cycles is not None and cycles.feasible:
+            verdict = Verdict.MULTI_STEP
+            per = math.degrees(cycles.per_cycle)
+            reason = f"{reason}; {cycles.cycles} cycle(s) reach it (each turns the base at most {per:.6g}°)"
+        elif cycles is not None:
+            reason = f"{reason}; cycles cannot help: {cycles.detail}"
         return FeasibilityReport(
-            s, g, goal_attitude, d_theta0, bounds, False, check, single, False, Verdict.INFEASIBLE, reason
+            s, g, goal_attitude, d_theta0, bounds, False, check, single, False, verdict, reason, cycles
         )
     single = single_step_range(system, s, g, goal_attitude, settings)
     if single.feasible:
@@ -339,5 +375,20 @@ def feasibility(
             f"no single step: {single.detail}; a three-step manoeuvre reaches it",
         )
     return FeasibilityReport(
-        s, g, goal_attitude, d_theta0, bounds, True, check, single, True, verdict, reason
+        s, g, goal_attitude, d_theta0, bounds, True, check, single, True, verdict, reason, cycles
     )
+
+
+def orientation_target(
+    system: System, start: JointConfig, goal: JointConfig, rng: CycleRange, settings: SolverSettings
+) -> float:
+    """The θ0_fin [rad] equivalent to the goal's (θ0 + 2πm) that is cheapest to reach: the first, nearest
+    the middle of the tight bounds, that one smooth step reaches; else the nearest within the bounds
+    (three steps); else the one that needs the fewest cycles."""
+    inside, fewest = orientation_targets(system, start, goal, rng)
+    for theta in inside:
+        if single_step_range(
+            system, start, JointConfig(theta, goal.theta1, goal.theta2), None, settings
+        ).feasible:
+            return theta
+    return inside[0] if inside else fewest

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass, field
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
-from solver.cycle_bounds import Attitude, CycleRange, check_max_sweep
+from solver.cycle_bounds import Attitude, CycleRange, check_max_sweep, window_target
 from solver.cycles import plan_multi_step, plan_orientation
 from solver.errors import InputError
 from solver.families import FamilyShape, FamilyStart, build_family_plan, optimise_family
@@ -157,8 +157,7 @@ class PlanningProblem:
         """The multi-cycle manoeuvre; with a θ0_fin window, to the window's point nearest the reach."""
         target = goal.theta0
         if self.goal_attitude is not None:
-            centre = start.theta0 + 0.5 * (bounds.tight.lo + bounds.tight.hi)
-            target = min(self.goal_attitude.hi, max(self.goal_attitude.lo, centre))
+            target = window_target(self.goal_attitude.lo, self.goal_attitude.hi, start, goal, self.system)
         return plan_multi_step(
             self.system,
             start,

@@ -345,3 +345,52 @@ def test_more_cycles_than_a_plan_may_hold_are_refused() -> None:
     """Δθ0 = 10⁵° would need about 700 cycles (144.76° each): refused at once, naming the count."""
     result = solver.plan(START_A, goal_a(1e5))
     assert result.status is PlanStatus.OUTSIDE_BOUNDS and "cycles would reach it" in result.message
+
+
+# --------------------------------------------------------------------------------------------------
+# Feasibility
+
+
+@pytest.mark.parametrize("theta0_deg", [120.0, 180.0, 300.0, -120.0, -300.0])
+def test_feasibility_says_multi_step_with_the_least_count(theta0_deg: float) -> None:
+    """Beyond the tight bounds: verdict multi_step, the least count (reference bound) and the largest
+    rotation per cycle 4 α3/α0 · S; the plan then uses exactly that count."""
+    goal = goal_a(theta0_deg)
+    for sweep in (math.pi, math.pi / 2):
+        report = solver.feasibility(System.table1(), START_A, goal, max_sweep=sweep)
+        assert report.verdict is solver.Verdict.MULTI_STEP and not report.within_bounds
+        assert report.cycles is not None and report.cycles.feasible
+        assert report.cycles.cycles == reference_least(REF, START_A, goal, sweep)
+        assert report.cycles.per_cycle == pytest.approx(4 * REF.alpha3 / REF.alpha0 * sweep, rel=1e-12)
+        assert f"{report.cycles.cycles} cycle(s)" in report.reason
+        plan = ok_plan(solver.plan(START_A, goal, max_sweep=sweep, samples=11))
+        assert plan.cycles == report.cycles.cycles
+
+
+def test_feasibility_keeps_single_and_three_step_verdicts() -> None:
+    """Within the bounds the verdict is unchanged (example A: single_step) and the count is 0."""
+    report = solver.feasibility(System.table1(), START_A, goal_a(0.0))
+    assert report.verdict is solver.Verdict.SINGLE_STEP
+    assert report.cycles is not None and report.cycles.cycles == 0
+
+
+def test_feasibility_without_cycles_is_todays_answer() -> None:
+    """allow_cycles False: infeasible with the bound's sentence, as before cycles existed."""
+    goal = goal_a(180.0)
+    report = solver.feasibility(System.table1(), START_A, goal, allow_cycles=False)
+    bounds = solver.base_rotation_bounds(System.table1(), START_A, goal)
+    assert report.verdict is solver.Verdict.INFEASIBLE and report.cycles is None
+    assert report.reason == bounds.check(goal.theta0 - START_A.theta0).describe()
+
+
+def test_feasibility_infeasible_when_cycles_cannot_help() -> None:
+    """max_sweep 60° < |Δθ1| = 90°: no count respects the cap; infeasible, saying why."""
+    report = solver.feasibility(System.table1(), START_A, goal_a(180.0), max_sweep=math.radians(60.0))
+    assert report.verdict is solver.Verdict.INFEASIBLE and "max_sweep" in report.reason
+
+
+def test_feasibility_of_an_orientation() -> None:
+    """θ0 = 360° as an orientation: one smooth step reaches 0°."""
+    report = solver.feasibility(System.table1(), START_A, goal_a(360.0), attitude=Attitude.ORIENTATION)
+    assert report.verdict is solver.Verdict.SINGLE_STEP
+    assert report.goal.theta0 == pytest.approx(0.0, abs=1e-12)

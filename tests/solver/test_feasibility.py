@@ -144,11 +144,12 @@ def test_empty_single_step_set_is_a_status() -> None:
 
 
 def test_outside_bounds_is_infeasible_with_reason() -> None:
+    """Without cycles (allow_cycles False), beyond the tight bounds is infeasible, with the bound."""
     start, goal = CASES["A"]
     report = solver.feasibility(
-        TABLE1, start, solver.JointConfig(math.radians(60.0), goal.theta1, goal.theta2)
+        TABLE1, start, solver.JointConfig(math.radians(60.0), goal.theta1, goal.theta2), allow_cycles=False
     )
-    assert report.verdict is Verdict.INFEASIBLE
+    assert report.verdict is Verdict.INFEASIBLE and report.cycles is None
     assert not report.within_bounds
     assert "upper tight bound" in report.reason
 
