@@ -25,6 +25,7 @@ from schemas import (
     FeasibilityRequest,
     FeasibilityResponse,
     LimitsSpec,
+    MultiStepOut,
     PlanRequest,
     PlanResponse,
     SegmentOut,
@@ -57,7 +58,7 @@ __all__ = [
 ]
 
 SegmentKind = Literal["quartic", "locked_elbow", "elbow", "polynomial", "collocation"]
-MethodName = Literal["single_step", "three_step"]
+MethodName = Literal["single_step", "three_step", "multi_step"]
 _SEGMENT_KINDS: dict[str, SegmentKind] = {
     "quartic": "quartic",
     "locked_elbow": "locked_elbow",
@@ -68,6 +69,7 @@ _SEGMENT_KINDS: dict[str, SegmentKind] = {
 _METHODS: dict[solver.Method, MethodName] = {
     solver.Method.SINGLE_STEP: "single_step",
     solver.Method.THREE_STEP: "three_step",
+    solver.Method.MULTI_STEP: "multi_step",
 }
 
 #: Solver field names → API field names (units in the names). Tuples expand into several path parts.
@@ -86,6 +88,7 @@ _RENAMES: dict[str, tuple[str | int, ...]] = {
     "lo": (0,),
     "hi": (1,),
     "duration": ("duration_s",),
+    "max_sweep": ("max_sweep_deg",),
     "torque": ("torque_nm",),
     "joint_rate": ("joint_rate_deg_s",),
 }
@@ -222,6 +225,8 @@ def _plan_response(result: solver.PlanResult) -> PlanResponse:
         b4=p.b4,
         coefficients=list(p.coefficients),
         segments=segments,
+        cycles=p.cycles,
+        cycle_rotation_deg=[math.degrees(r) for r in p.cycle_rotations],
         bounds_deg=bounds_deg(result.bounds),
         certificate=CertificateOut(
             x_min=p.certificate.x_min, x_max=p.certificate.x_max, exact=p.certificate.exact
@@ -284,6 +289,9 @@ def solve_plan(request: PlanRequest, settings: solver.SolverSettings | None = No
             u_degree=request.u_degree,
             w_extra=request.w_extra,
             refine=request.refine,
+            allow_cycles=request.allow_cycles,
+            max_sweep=math.radians(request.max_sweep_deg),
+            attitude=solver.Attitude(request.attitude),
         )
     except solver.InputError as error:
         raise input_problem(error) from None
@@ -312,14 +320,16 @@ def _unreachable(request: FeasibilityRequest, error: solver.InputError) -> Feasi
         within_bounds=False,
         single_step=SingleStepOut(feasible=False, theta0_final_range_deg=None, b4_range=None),
         three_step=ThreeStepOut(feasible=False),
+        multi_step=MultiStepOut(feasible=False, cycles=None, max_rotation_per_cycle_deg=None),
         verdict="infeasible",
         reason=f"unreachable pose: {where}: {error.rule}",
     )
 
 
-_VERDICTS: dict[solver.Verdict, Literal["single_step", "three_step", "infeasible"]] = {
+_VERDICTS: dict[solver.Verdict, Literal["single_step", "three_step", "multi_step", "infeasible"]] = {
     solver.Verdict.SINGLE_STEP: "single_step",
     solver.Verdict.THREE_STEP: "three_step",
+    solver.Verdict.MULTI_STEP: "multi_step",
     solver.Verdict.INFEASIBLE: "infeasible",
 }
 
@@ -332,7 +342,16 @@ def feasibility(
     start = to_start(request.start)
     goal, window = to_goal(request.goal)
     try:
-        report = solver.feasibility(system, start, goal, goal_attitude=window, settings=settings)
+        report = solver.feasibility(
+            system,
+            start,
+            goal,
+            goal_attitude=window,
+            settings=settings,
+            allow_cycles=request.allow_cycles,
+            max_sweep=math.radians(request.max_sweep_deg),
+            attitude=solver.Attitude(request.attitude),
+        )
     except solver.InputError as error:
         if error.code == "unreachable_pose":
             return _unreachable(request, error)
@@ -352,8 +371,19 @@ def feasibility(
             b4_range=[b_range.lo, b_range.hi] if b_range is not None else None,
         ),
         three_step=ThreeStepOut(feasible=report.three_step_feasible),
+        multi_step=_multi_step_out(report.cycles),
         verdict=_VERDICTS[report.verdict],
         reason=report.reason,
+    )
+
+
+def _multi_step_out(cycles: solver.CycleReport | None) -> MultiStepOut:
+    if cycles is None:
+        return MultiStepOut(feasible=False, cycles=None, max_rotation_per_cycle_deg=None)
+    return MultiStepOut(
+        feasible=cycles.feasible,
+        cycles=cycles.cycles,
+        max_rotation_per_cycle_deg=math.degrees(cycles.per_cycle),
     )
 
 

@@ -12,7 +12,13 @@ from schemas.configuration import (
     JointConfiguration,
     StartConfiguration,
 )
-from schemas.feasibility import FeasibilityRequest, FeasibilityResponse, SingleStepOut, ThreeStepOut
+from schemas.feasibility import (
+    FeasibilityRequest,
+    FeasibilityResponse,
+    MultiStepOut,
+    SingleStepOut,
+    ThreeStepOut,
+)
 from schemas.health import Health
 from schemas.plan import (
     BoundsDeg,
@@ -45,6 +51,7 @@ __all__ = [
     "Health",
     "JointConfiguration",
     "LimitsSpec",
+    "MultiStepOut",
     "PlanRequest",
     "PlanResponse",
     "ProblemDetail",

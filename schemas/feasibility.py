@@ -6,16 +6,17 @@ from typing import Literal
 
 from pydantic import Field
 
-from schemas._base import ApiModel, ResponseModel
+from schemas._base import ResponseModel
 from schemas.configuration import GoalConfiguration, StartConfiguration
-from schemas.plan import BoundsDeg
+from schemas.plan import BoundsDeg, CycleOptions
 from schemas.system import TABLE1, SystemSpec
 
-__all__ = ["FeasibilityRequest", "FeasibilityResponse", "SingleStepOut", "ThreeStepOut"]
+__all__ = ["FeasibilityRequest", "FeasibilityResponse", "MultiStepOut", "SingleStepOut", "ThreeStepOut"]
 
 
-class FeasibilityRequest(ApiModel):
-    """The endpoints of a manoeuvre (the same fields as a plan request's system, start and goal)."""
+class FeasibilityRequest(CycleOptions):
+    """The endpoints of a manoeuvre (the same fields as a plan request's system, start and goal, and its
+    allow_cycles, max_sweep_deg and attitude)."""
 
     system: SystemSpec = Field(default=TABLE1, description="The robot; default: the paper's Table 1 system.")
     start: StartConfiguration = Field(description="Start configuration (joint or end-effector form).")
@@ -45,6 +46,20 @@ class ThreeStepOut(ResponseModel):
     feasible: bool = Field(description="True when a three-step manoeuvre reaches the goal.")
 
 
+class MultiStepOut(ResponseModel):
+    """What multi-cycle manoeuvres can do."""
+
+    feasible: bool = Field(description="True when some number of cycles reaches the goal.")
+    cycles: int | None = Field(
+        description="The least number of cycles that reaches the goal (0 within the tight bounds); null when "
+        "none does or cycles are not allowed."
+    )
+    max_rotation_per_cycle_deg: float | None = Field(
+        description="Largest base rotation of one cycle [deg] for the system, the elbow range and "
+        "max_sweep_deg; null when cycles are not allowed or a pose is unreachable."
+    )
+
+
 class FeasibilityResponse(ResponseModel):
     """The feasibility report. An unreachable pose is an answer (verdict infeasible), not an error."""
 
@@ -64,7 +79,9 @@ class FeasibilityResponse(ResponseModel):
     within_bounds: bool = Field(description="True when the requested Δθ0 (or window) meets the tight bounds.")
     single_step: SingleStepOut = Field(description="What one smooth step can do.")
     three_step: ThreeStepOut = Field(description="What the three-step manoeuvre can do.")
-    verdict: Literal["single_step", "three_step", "infeasible"] = Field(
-        description="How the request can be flown: one smooth step, three steps, or not at all."
+    multi_step: MultiStepOut = Field(description="What multi-cycle manoeuvres can do.")
+    verdict: Literal["single_step", "three_step", "multi_step", "infeasible"] = Field(
+        description="How the request can be flown: one smooth step, three steps, cycles (beyond the tight "
+        "bounds), or not at all."
     )
     reason: str = Field(description="A readable sentence explaining the verdict.")

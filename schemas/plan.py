@@ -16,6 +16,7 @@ __all__ = [
     "MAX_SAMPLES",
     "BoundsDeg",
     "CertificateOut",
+    "CycleOptions",
     "LimitsSpec",
     "PlanRequest",
     "PlanResponse",
@@ -44,13 +45,36 @@ class LimitsSpec(ApiModel):
     )
 
 
+class CycleOptions(ApiModel):
+    """Multi-cycle manoeuvres and what the goal's θ0 means (shared by plan and feasibility requests)."""
+
+    allow_cycles: Annotated[bool, Strict()] = Field(
+        default=True,
+        description="Let method auto plan a multi-cycle manoeuvre (θ1 reversing) for a goal attitude beyond "
+        "the tight bounds; false refuses it (outside_physical_bounds), as without cycles.",
+    )
+    max_sweep_deg: Annotated[float, Strict()] = Field(
+        default=180.0,
+        gt=0.0,
+        le=360.0,
+        allow_inf_nan=False,
+        description="Largest travel of θ1 in any one step of a multi-cycle manoeuvre [deg], > 0 and <= 360; "
+        "bounds the rotation per cycle.",
+    )
+    attitude: Literal["angle", "orientation"] = Field(
+        default="angle",
+        description="angle: the goal's theta0_deg exactly; orientation: theta0_deg plus any multiple of "
+        "360° (the cheapest is planned; theta0_final_deg says which, unwrapped).",
+    )
+
+
 def _error(loc: tuple[str, ...], kind: str, message: str, value: object) -> ValidationError:
     return ValidationError.from_exception_data(
         "PlanRequest", [InitErrorDetails(type=PydanticCustomError(kind, message), loc=loc, input=value)]
     )
 
 
-class PlanRequest(ApiModel):
+class PlanRequest(CycleOptions):
     """A planning request: from ``start`` to ``goal`` in ``duration_s`` seconds."""
 
     system: SystemSpec = Field(default=TABLE1, description="The robot; default: the paper's Table 1 system.")
@@ -82,7 +106,8 @@ class PlanRequest(ApiModel):
     )
     method: Method = Field(
         default=Method.AUTO,
-        description="auto (single step, else three steps), single_step (only one smooth step) or three_step.",
+        description="auto (single step, else three steps, else cycles beyond the tight bounds), single_step "
+        "(only one smooth step), three_step or multi_step (cycles, then a three-step final approach).",
     )
     limits: LimitsSpec = Field(default=LimitsSpec(), description="Actuator limits.")
     samples: Annotated[int, Strict()] = Field(
@@ -128,6 +153,15 @@ class PlanRequest(ApiModel):
             )
         if self.refine and self.objective is not Objective.MIN_TORQUE_SQUARED:
             raise _error(("refine",), "refine_objective", "refine needs objective min_torque_squared", True)
+        if self.attitude == "orientation" and self.goal.theta0_window_deg is not None:
+            raise _error(
+                ("attitude",), "orientation_window", "attitude orientation needs the goal's theta0_deg, "
+                "not theta0_window_deg", self.attitude,
+            )  # fmt: skip
+        if self.method is Method.MULTI_STEP and self.objective is Objective.FIXED_B4:
+            raise _error(
+                ("method",), "multi_step_fixed_b4", "multi_step cannot use objective fixed_b4", "multi_step"
+            )
         if self.objective is Objective.MIN_TIME and self.limits.torque_nm is None:
             raise _error(
                 ("limits", "torque_nm"),
@@ -202,7 +236,9 @@ class PlanResponse(ResponseModel):
     """A planned manoeuvre (status ok). Refusals are problem details (422/503), never a 200."""
 
     status: Literal["ok"] = Field(description='Always "ok" in a 200 answer.')
-    method: Literal["single_step", "three_step"] = Field(description="How the manoeuvre is built.")
+    method: Literal["single_step", "three_step", "multi_step"] = Field(
+        description="How the manoeuvre is built."
+    )
     duration_s: float = Field(description="Total duration [s] (for min_time: the shortest one).")
     theta0_final_deg: float = Field(description="Final base attitude θ0_fin [deg].")
     b4: float | None = Field(
@@ -213,7 +249,13 @@ class PlanResponse(ResponseModel):
         "rad, u in kg m² rad); empty for a three-step or refined plan."
     )
     segments: list[SegmentOut] = Field(
-        description="The steps, in order (one for a single step, up to three)."
+        description="The steps, in order (one for a single step, up to three for three steps, every step "
+        "of a multi-step plan)."
+    )
+    cycles: int = Field(description="Number of cycles of a multi-step plan (0 for the other methods).")
+    cycle_rotation_deg: list[float] = Field(
+        description="Base rotation of each cycle [deg] (the closed loop's ∮ f1 dθ1), in order; empty without "
+        "cycles."
     )
     bounds_deg: BoundsDeg = Field(description="Bounds on Δθ0 = θ0_fin − θ0_in [deg].")
     certificate: CertificateOut = Field(

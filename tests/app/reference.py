@@ -102,5 +102,7 @@ def assert_plan_matches(body: dict[str, Any], result: solver.PlanResult) -> None
         assert close(out["q2_start_deg"], math.degrees(seg.q2_start))
         assert close(out["q2_end_deg"], math.degrees(seg.q2_end))
         assert close(out["theta0_end_deg"], math.degrees(seg.theta0_end))
+    assert body["cycles"] == p.cycles
+    assert close(body["cycle_rotation_deg"], [math.degrees(r) for r in p.cycle_rotations])
     assert body["solver"]["name"] == result.solver.name
     assert body["solver"]["status"] == result.solver.status

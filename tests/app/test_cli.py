@@ -124,7 +124,7 @@ def test_unreadable_and_malformed_files_exit_2(tmp_path: Path) -> None:
 
 
 def test_refused_plan_exits_1_with_the_reason(tmp_path: Path) -> None:
-    body = {**A_BODY, "goal": {**A_BODY["goal"], "theta0_deg": 120.0}}
+    body = {**A_BODY, "goal": {**A_BODY["goal"], "theta0_deg": 120.0}, "allow_cycles": False}
     run = ffplan("plan", str(_write(tmp_path / "far.json", body)))
     assert run.returncode == 1
     assert "outside_physical_bounds" in run.stderr and "tight bound" in run.stderr
@@ -143,7 +143,7 @@ def test_feasibility_prints_the_bounds_and_verdict(tmp_path: Path) -> None:
 
 def test_batch_shows_progress_and_keeps_going(tmp_path: Path) -> None:
     good = json.dumps(A_BODY)
-    far = json.dumps({**A_BODY, "goal": {**A_BODY["goal"], "theta0_deg": 120.0}})
+    far = json.dumps({**A_BODY, "goal": {**A_BODY["goal"], "theta0_deg": 120.0}, "allow_cycles": False})
     source = tmp_path / "many.jsonl"
     source.write_text("\n".join([good, far, "{broken", good]) + "\n", encoding="utf-8")
     run = ffplan("plan", "--batch", str(source), "--out", str(tmp_path / "answers.jsonl"))

@@ -20,6 +20,7 @@ FIELDS = {
     "within_bounds",
     "single_step",
     "three_step",
+    "multi_step",
     "verdict",
     "reason",
 }
@@ -89,7 +90,8 @@ def test_window_and_three_step_verdicts(test_client: httpx.Client) -> None:
     ).json()
     assert three["verdict"] == "three_step" and three["within_bounds"] is True
     far = test_client.post(
-        "/v1/feasibility", json={"start": start, "goal": {**goal, "theta0_deg": 60.0}}
+        "/v1/feasibility",
+        json={"start": start, "goal": {**goal, "theta0_deg": 60.0}, "allow_cycles": False},
     ).json()
     assert far["verdict"] == "infeasible" and far["within_bounds"] is False
     assert far["three_step"]["feasible"] is False

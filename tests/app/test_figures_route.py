@@ -46,7 +46,7 @@ def test_defaults_are_snapshots_as_png(test_client: TestClient) -> None:
 
 
 def test_refused_plan_is_the_plan_problem_but_its_map_is_drawn(test_client: TestClient) -> None:
-    body = {**_body("A"), "goal": {**_body("A")["goal"], "theta0_deg": 120.0}}
+    body = {**_body("A"), "goal": {**_body("A")["goal"], "theta0_deg": 120.0}, "allow_cycles": False}
     plan = test_client.post("/v1/plan", json=body)
     refused = test_client.post("/v1/plan/figure?kind=torques", json=body)
     assert refused.status_code == plan.status_code == 422

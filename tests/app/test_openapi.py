@@ -13,7 +13,7 @@ UNIT_SUFFIXES = ("_deg", "_deg_s", "_m", "_s", "_ms", "_kg", "_kgm2", "_nm", "_b
 #: Numeric fields without a physical unit (or whose unit is stated in the description: b4).
 DIMENSIONLESS = {
     "b4", "b4_range", "coefficients", "x_min", "x_max", "samples", "iterations", "status",
-    "u_degree", "w_extra",
+    "u_degree", "w_extra", "cycles",
 }  # fmt: skip
 #: Models whose unit is in the name of the field that holds them (bounds_deg: {paper, tight}).
 UNIT_IN_PARENT = {"BoundsDeg"}

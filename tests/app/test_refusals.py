@@ -40,8 +40,10 @@ def problem(response: httpx.Response, status: int, code: str) -> dict[str, Any]:
 
 
 def test_outside_physical_bounds_carries_the_bounds(client: httpx.Client) -> None:
-    """Δθ0 = 110° lies beyond the tight bound 86.03°: 422 outside_physical_bounds with bounds_deg."""
-    body = problem(client.post("/v1/plan", json=with_goal_theta0(60.0)), 422, "outside_physical_bounds")
+    """Δθ0 = 110° lies beyond the tight bound 86.03°: without cycles (allow_cycles false), 422
+    outside_physical_bounds with bounds_deg."""
+    far = with_goal_theta0(60.0, allow_cycles=False)
+    body = problem(client.post("/v1/plan", json=far), 422, "outside_physical_bounds")
     assert body["bounds_deg"]["tight"] == pytest.approx([13.646997262917397, 86.02635701833388], abs=1e-6)
     assert len(body["bounds_deg"]["paper"]) == 2
     assert body["plan_status"] == "outside_physical_bounds"
