@@ -40,7 +40,15 @@ from solver.three_step import StepStats, split_durations
 
 FloatArray = npt.NDArray[np.float64]
 
-__all__ = ["CycleDesign", "design_cycles", "plan_multi_step", "plan_orientation", "step_durations"]
+__all__ = [
+    "CycleDesign",
+    "design_cycles",
+    "plan_multi_step",
+    "plan_orientation",
+    "refine_intervals",
+    "refined_multi_step",
+    "step_durations",
+]
 
 #: Steps whose q2 or θ1 change is below this [rad] are left out.
 STEP_TOL = 1e-12
@@ -370,3 +378,25 @@ def plan_orientation(
             return first if first is not None else solve_for(fewest, method)
     target = inside[0] if inside and method is not Method.MULTI_STEP else fewest
     return solve_for(target, method)
+
+
+def refine_intervals(steps: int) -> int:
+    """Collocation intervals for refining a manoeuvre of ``steps`` steps: the single step's 20, and 7 per
+    step for longer manoeuvres (at most 80)."""
+    return max(20, min(80, 7 * steps))
+
+
+def refined_multi_step(refined: PlanResult, warm: Plan) -> PlanResult:
+    """The refinement of the multi-step plan ``warm``: it keeps the warm start's cycles (the count and
+    rotations of the stop-and-go manoeuvre it smooths) and its message says what the one continuous motion
+    saves in ∫τ² and peak torque."""
+    if not refined.success or refined.plan is None:
+        return refined
+    before, after = warm.effort, refined.plan.effort
+    peak_before, peak_after = max(warm.peak_torque), max(refined.plan.peak_torque)
+    message = (
+        f"{refined.message}; refined from the stop-and-go manoeuvre: ∫τ² {before:.6g} → {after:.6g} N² m² s "
+        f"({100.0 * (1.0 - after / before):.3g}% less), peak |τ| {peak_before:.6g} → {peak_after:.6g} N m"
+    )
+    plan = dataclasses.replace(refined.plan, cycle_rotations=warm.cycle_rotations)
+    return dataclasses.replace(refined, message=message, plan=plan)

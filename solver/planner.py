@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
 from solver.cycle_bounds import Attitude, CycleRange, check_max_sweep, window_target
-from solver.cycles import plan_multi_step, plan_orientation
+from solver.cycles import plan_multi_step, plan_orientation, refine_intervals, refined_multi_step
 from solver.errors import InputError
 from solver.families import FamilyShape, FamilyStart, build_family_plan, optimise_family
 from solver.feasibility import SingleStepRange, single_step_range
@@ -142,9 +142,15 @@ class PlanningProblem:
             duration=self.duration,
             limits=self.limits,
             window=self.goal_attitude,
-            settings=RefineSettings(max_iter=self.settings.max_iter, max_cpu_time=self.settings.max_cpu_time),
+            settings=RefineSettings(
+                intervals=refine_intervals(len(result.plan.trajectory.segments)),
+                max_iter=self.settings.max_iter,
+                max_cpu_time=self.settings.max_cpu_time,
+            ),
         )
         plan = build_refined_plan(refined, start, goal, self.samples, bounds, method=result.plan.method)
+        if result.plan.method is Method.MULTI_STEP:
+            plan = refined_multi_step(plan, result.plan)
         return self._check_limits(plan)
 
     def solve_for(self, theta0_final: float, method: Method) -> PlanResult:

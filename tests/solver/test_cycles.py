@@ -394,3 +394,29 @@ def test_feasibility_of_an_orientation() -> None:
     report = solver.feasibility(System.table1(), START_A, goal_a(360.0), attitude=Attitude.ORIENTATION)
     assert report.verdict is solver.Verdict.SINGLE_STEP
     assert report.goal.theta0 == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("theta0_deg", [-120.0, 180.0])
+def test_refine_turns_the_stop_and_go_manoeuvre_into_one_motion(theta0_deg: float) -> None:
+    """refine with min_torque_squared: one continuous collocation motion (θ1 reversing without stopping)
+    warm-started from the multi-step plan, less ∫τ² and peak torque (the message says how much), the
+    goal reached and the momentum equation integrated by solve_ivp within 1e-6 rad."""
+    goal = goal_a(theta0_deg)
+    warm = ok_plan(solver.plan(START_A, goal, objective=Objective.MIN_TORQUE_SQUARED, samples=51))
+    result = solver.plan(START_A, goal, objective=Objective.MIN_TORQUE_SQUARED, refine=True, samples=51)
+    plan = ok_plan(result)
+    assert plan.method is Method.MULTI_STEP and plan.cycles == warm.cycles
+    assert len(plan.trajectory.segments) == 1
+    assert plan.effort < 0.5 * warm.effort and max(plan.peak_torque) < max(warm.peak_torque)
+    assert "% less" in result.message
+    rates = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 2001)).d_theta1
+    assert rates.max() > 1e-3 and rates.min() < -1e-3  # θ1 reverses
+    ends = plan.trajectory.evaluate(np.array([0.0, plan.duration]))
+    for i, config in enumerate((START_A, goal)):  # at rest at both ends (free-form: accelerations free)
+        assert np.allclose(
+            [ends.theta0[i], ends.theta1[i], ends.theta2[i]], _tuple(config), rtol=0.0, atol=1e-7
+        )
+        assert max(abs(ends.d_theta0[i]), abs(ends.d_theta1[i]), abs(ends.d_theta2[i])) <= 1e-7
+    xe, ye = end_effector(REF, *_tuple(goal))
+    assert abs(ends.x_e[1] - xe) <= 1e-7 and abs(ends.y_e[1] - ye) <= 1e-7
+    assert_momentum_ivp(plan, REF, n=401, tol=1e-6)
