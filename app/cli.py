@@ -131,6 +131,14 @@ def plan_summary(request: PlanRequest, plan: PlanResponse) -> str:
     cert = plan.certificate
     exact = " (exact)" if cert.exact else ""
     steps = " → ".join(f"{s.kind} {s.duration_s:.3g} s" for s in plan.segments)
+    if len(plan.segments) > 3:  # a multi-step plan: the count of each kind
+        kinds = [s.kind for s in plan.segments]
+        steps = f"{len(kinds)}: " + ", ".join(f"{kinds.count(k)} {k}" for k in dict.fromkeys(kinds))
+    cycles = (
+        f"{plan.cycles}, turning the base by " + ", ".join(_deg(r, 2) for r in plan.cycle_rotation_deg)
+        if plan.cycles
+        else "0"
+    )
     s = plan.solver
     return _rows(
         [
@@ -138,8 +146,9 @@ def plan_summary(request: PlanRequest, plan: PlanResponse) -> str:
             ("method", plan.method),
             ("objective", request.objective.value),
             ("steps", steps),
+            ("cycles", cycles),
             ("duration", f"{plan.duration_s:.6g} s"),
-            ("b4", f"{plan.b4:.6g}" if plan.b4 is not None else "– (three-step plan)"),
+            ("b4", f"{plan.b4:.6g}" if plan.b4 is not None else f"– ({plan.method.replace('_', '-')} plan)"),
             ("θ0_fin", f"{_deg(plan.theta0_final_deg)}  (θ0_in {_deg(theta0_in)}, Δθ0 {_deg(delta)})"),
             ("bounds Δθ0", f"tight {_span(plan.bounds_deg.tight)}, paper {_span(plan.bounds_deg.paper)}"),
             ("peak torque", f"|τ1| = {tau[0]:.4g} N m, |τ2| = {tau[1]:.4g} N m"),
@@ -168,8 +177,17 @@ def feasibility_summary(report: FeasibilityResponse) -> str:
             ("one step θ0_fin", _span(single.theta0_final_range_deg)),
             ("feasible b4", b4),
             ("three steps", "feasible" if report.three_step.feasible else "not feasible"),
+            ("cycles", _cycles(report)),
         ]
     )
+
+
+def _cycles(report: FeasibilityResponse) -> str:
+    multi = report.multi_step
+    if multi.max_rotation_per_cycle_deg is None:
+        return "not allowed"
+    per = f"at most {_deg(multi.max_rotation_per_cycle_deg, 2)} per cycle"
+    return f"{multi.cycles} needed ({per})" if multi.cycles is not None else f"cannot reach ({per})"
 
 
 # ---------------------------------------------------------------- commands

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import copy
+import json
 import math
+from pathlib import Path
 from typing import Any
 
 import httpx
@@ -12,6 +14,7 @@ import pytest
 import solver
 from schemas.examples import PLAN_EXAMPLES
 from tests.app.reference import assert_plan_matches, joint
+from tests.app.test_cli import _row, _write, ffplan
 
 A: dict[str, Any] = PLAN_EXAMPLES["A_min_peak_torque"]["value"]
 PROBLEM = "application/problem+json"
@@ -143,3 +146,21 @@ def test_orientation_with_a_window_names_attitude(client: httpx.Client) -> None:
     response = client.post("/v1/plan", json=body)
     assert response.status_code == 422
     assert [e["field"] for e in response.json()["errors"]] == ["attitude"]
+
+
+def test_cli_summarises_a_multi_step_plan_and_report(tmp_path: Path) -> None:
+    """ffplan plan / feasibility on a goal 350° away: the step counts, the cycles with their rotations,
+    the verdict multi_step with the count needed; --out holds the whole plan."""
+    body = body_a(300.0)
+    path = _write(tmp_path / "far.json", body)
+    run = ffplan("plan", str(path), "--out", str(tmp_path / "plan.json"))
+    assert run.returncode == 0, run.stderr
+    plan = json.loads((tmp_path / "plan.json").read_text(encoding="utf-8"))
+    assert _row(run.stdout, "method") == "multi_step"
+    assert _row(run.stdout, "steps").startswith(f"{len(plan['segments'])}: ")
+    rotations = ", ".join(f"{r:.2f}°" for r in plan["cycle_rotation_deg"])
+    assert _row(run.stdout, "cycles") == f"{plan['cycles']}, turning the base by {rotations}"
+    report = ffplan("feasibility", "-", stdin=json.dumps({"start": body["start"], "goal": body["goal"]}))
+    assert report.returncode == 0, report.stderr
+    assert _row(report.stdout, "verdict") == "multi_step"
+    assert _row(report.stdout, "cycles").startswith(f"{plan['cycles']} needed (at most 144.76° per cycle")
