@@ -43,8 +43,13 @@ def snapshot_shades(count: int) -> list[tuple[float, float, float]]:
 def snapshots_figure(
     plan: Plan, system: System, *, count: int = DEFAULT_SNAPSHOTS, title: str | None = None
 ) -> Figure:
-    """The robot at ``count`` evenly spaced instants of ``plan`` (``system`` gives the geometry)."""
+    """The robot at ``count`` evenly spaced instants of ``plan`` (``system`` gives the geometry); a
+    multi-step plan is drawn at its step boundaries instead (the robot at rest between its steps)."""
+    per_step = plan.cycles > 0 or len(plan.trajectory.segments) > 3
     times = snapshot_times(plan.duration, count)
+    if per_step:
+        times = np.array([*plan.trajectory.starts, plan.duration])
+        count = times.size
     motion = plan.trajectory.evaluate(times)
     pose = robot_pose(system, motion.theta0, motion.theta1, motion.theta2)
     side = base_side(system)
@@ -118,6 +123,8 @@ def snapshots_figure(
     d = math.degrees
     if title is None:
         title = f"{count} snapshots over {plan.duration:g} s: "
+        if per_step:
+            title = f"{count - 1} steps, {plan.cycles} cycle(s) over {plan.duration:g} s: "
         title += f"θ0 {d(plan.start.theta0):.1f}° → {d(plan.goal.theta0):.1f}°"
     ax.set_title(title)
     return fig

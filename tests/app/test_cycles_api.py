@@ -164,3 +164,19 @@ def test_cli_summarises_a_multi_step_plan_and_report(tmp_path: Path) -> None:
     assert report.returncode == 0, report.stderr
     assert _row(report.stdout, "verdict") == "multi_step"
     assert _row(report.stdout, "cycles").startswith(f"{plan['cycles']} needed (at most 144.76° per cycle")
+
+
+def test_figures_of_a_multi_step_plan(client: httpx.Client) -> None:
+    """Every figure kind draws a multi-step plan: snapshots at each step boundary (one base per boundary
+    in the SVG), trajectories and torques with the step boundaries marked."""
+    body = body_a(180.0)
+    plan = client.post("/v1/plan", json=body).json()
+    steps = len(plan["segments"])
+    svg = client.post("/v1/plan/figure?kind=snapshots&format=svg", json=body)
+    assert svg.status_code == 200, svg.text
+    text = svg.text
+    assert all(f'id="base-{i}"' in text for i in range(steps + 1)) and f'id="base-{steps + 1}"' not in text
+    assert f"{steps} steps, {plan['cycles']} cycle(s)" in text
+    for kind in ("trajectory", "torques", "feasibility"):
+        drawn = client.post(f"/v1/plan/figure?kind={kind}&format=png", json=body)
+        assert drawn.status_code == 200 and drawn.headers["content-type"] == "image/png", kind
