@@ -129,7 +129,8 @@ class PlanningProblem:
         if cycles and self.objective is not Objective.FIXED_B4:
             result = self._check_limits(self._multi_step(start, goal, bounds))
         elif refusal is not None:
-            return refusal
+            note = "; cycles would reach it, but objective fixed_b4 plans the paper's single step only"
+            return dataclasses.replace(refusal, message=refusal.message + note)
         else:
             result = self._polynomial(start, goal, bounds)
         if not self.refine or not result.success or result.plan is None:

@@ -248,6 +248,9 @@ function readRequest() {
     objective,
     b4: objective === "fixed_b4" ? readNumber("b4") : null,
     method: $("#method").value,
+    allow_cycles: $("#allow-cycles").checked,
+    max_sweep_deg: readNumber("max_sweep_deg") ?? 180,
+    attitude: $("#attitude").value,
     limits: {
       torque_nm: pairOrNull("limits.torque_nm.0", "limits.torque_nm.1"),
       joint_rate_deg_s: pairOrNull("limits.joint_rate_deg_s.0", "limits.joint_rate_deg_s.1"),
@@ -284,6 +287,9 @@ function fillRequest(body) {
   $("#objective").value = body.objective || "min_peak_torque";
   writeValue("b4", body.b4 ?? "");
   $("#method").value = body.method || "auto";
+  $("#allow-cycles").checked = body.allow_cycles ?? true;
+  writeValue("max_sweep_deg", body.max_sweep_deg ?? 180);
+  $("#attitude").value = body.attitude || "angle";
   const limits = body.limits || {};
   writeValue("limits.torque_nm.0", limits.torque_nm?.[0]);
   writeValue("limits.torque_nm.1", limits.torque_nm?.[1]);
@@ -401,6 +407,7 @@ function showFeasibility(report) {
     ["Δθ1, Δq2", report.delta_theta1_deg === null ? "–" : `${deg(report.delta_theta1_deg)}, ${deg(report.delta_q2_deg)}`, null, "feas-joints"],
     ["one step reaches θ0_fin", interval(single.theta0_final_range_deg, 2), null, "feas-range"],
     ["feasible b4", single.b4_range ? `[${num(single.b4_range[0])}, ${num(single.b4_range[1])}]` : "–", null, "feas-b4"],
+    ["cycles", cyclesText(report.multi_step), null, "feas-cycles"],
   ]);
   if (report.verdict === "infeasible") showError(report.bounds_deg ? "goal.theta0_deg" : "goal", report.reason);
 }
@@ -409,7 +416,14 @@ async function check() {
   clearErrors();
   busy("checking…");
   const body = readRequest();
-  const answer = await post("/v1/feasibility", { system: body.system, start: body.start, goal: body.goal });
+  const answer = await post("/v1/feasibility", {
+    system: body.system,
+    start: body.start,
+    goal: body.goal,
+    allow_cycles: body.allow_cycles,
+    max_sweep_deg: body.max_sweep_deg,
+    attitude: body.attitude,
+  });
   busy("");
   if (answer.ok) showFeasibility(answer.data);
   else showProblem(answer.problem);
@@ -440,6 +454,19 @@ async function planIt() {
   play();
 }
 
+function cyclesText(multi) {
+  if (!multi || multi.max_rotation_per_cycle_deg === null) return "not allowed";
+  const per = `at most ${deg(multi.max_rotation_per_cycle_deg, 2)} per cycle`;
+  return multi.cycles === null ? `cannot reach (${per})` : `${multi.cycles} needed (${per})`;
+}
+
+function stepsText(segments) {
+  if (segments.length <= 3) return segments.map((s) => `${s.kind.replace("_", " ")} ${num(s.duration_s, 2)} s`).join(" → ");
+  const counts = {};
+  for (const s of segments) counts[s.kind] = (counts[s.kind] || 0) + 1;
+  return `${segments.length}: ` + Object.entries(counts).map(([k, n]) => `${n} ${k.replace("_", " ")}`).join(", ");
+}
+
 function showSummary(plan, body) {
   $("#summary-empty").hidden = true;
   const theta0In = plan.trajectory.theta0_deg[0];
@@ -450,12 +477,13 @@ function showSummary(plan, body) {
     ["duration", `${num(plan.duration_s, 3)} s`, null, "sum-duration"],
     ["θ0_fin", deg(plan.theta0_final_deg), null, "sum-theta0"],
     ["Δθ0", deg(plan.theta0_final_deg - theta0In, 2), null, "sum-delta"],
-    ["b4", plan.b4 === null ? "– (three steps)" : num(plan.b4), null, "sum-b4"],
+    ["b4", plan.b4 === null ? `– (${plan.method.replace("_", " ")})` : num(plan.b4), null, "sum-b4"],
+    ["cycles", plan.cycles ? `${plan.cycles}: ${plan.cycle_rotation_deg.map((r) => deg(r, 1)).join(", ")}` : "0", null, "sum-cycles"],
     ["peak torques", `|τ1| = ${num(plan.peak_torque_nm[0], 3)} N m, |τ2| = ${num(plan.peak_torque_nm[1], 3)} N m`, null, "sum-torque"],
     ["peak joint rates", `|q̇1| = ${num(plan.peak_joint_rate_deg_s[0], 2)} °/s, |q̇2| = ${num(plan.peak_joint_rate_deg_s[1], 2)} °/s`, null, "sum-rate"],
     ["certificate", `cos q2 ∈ [${num(plan.certificate.x_min)}, ${num(plan.certificate.x_max)}]${plan.certificate.exact ? " (exact)" : ""}`, null, "sum-cert"],
     ["bounds on Δθ0", `tight ${interval(plan.bounds_deg.tight)}, paper ${interval(plan.bounds_deg.paper)}`, null, "sum-bounds"],
-    ["steps", plan.segments.map((s) => `${s.kind.replace("_", " ")} ${num(s.duration_s, 2)} s`).join(" → "), null, "sum-steps"],
+    ["steps", stepsText(plan.segments), null, "sum-steps"],
     ["solver", solverText, null, "sum-solver"],
   ]);
 }

@@ -142,7 +142,9 @@ def test_errors_are_shown_next_to_their_fields(page: tuple[Page, Console]) -> No
     tab, console = page
     tab.click("button[data-preset=A]")
 
-    # A goal attitude beyond the tight bounds: the planner refuses it, next to the goal's θ0.
+    # A goal attitude beyond the tight bounds, cycles not allowed: the planner refuses it, next to the
+    # goal's θ0.
+    tab.uncheck("#allow-cycles")
     goal_theta0 = tab.locator('[data-field="goal.theta0_deg"]')
     goal_theta0.fill("120")
     tab.click("#plan-button")
@@ -177,3 +179,30 @@ def test_errors_are_shown_next_to_their_fields(page: tuple[Page, Console]) -> No
     refusals = [text for text in console.errors() if REFUSAL_LOG.match(text)]
     assert len(refusals) == 3, console.messages
     assert [text for text in console.errors() if not REFUSAL_LOG.match(text)] == []
+
+
+def test_an_attitude_beyond_the_bounds_plans_and_animates_every_cycle(page: tuple[Page, Console]) -> None:
+    """Example A with goal θ0 = 180° (min peak torque): Check says multi step with one cycle; Plan
+    animates the whole multi-step manoeuvre to 180° (the slider scrubs through it)."""
+    tab, console = page
+    tab.click("button[data-preset=A]")
+    expect(tab.locator("#allow-cycles")).to_be_checked()
+    tab.locator('[data-field="goal.theta0_deg"]').fill("180")
+    tab.select_option("#objective", "min_peak_torque")  # the preset's fixed_b4 plans single steps only
+    tab.click("#check-button")
+    expect(tab.locator("#feas-verdict")).to_have_text("multi step")
+    expect(tab.locator("#feas-cycles")).to_contain_text("1 needed (at most 144.76° per cycle)")
+    tab.click("#plan-button")
+    expect(tab.locator("#sum-method")).to_have_text("multi step")
+    expect(tab.locator("#sum-cycles")).to_contain_text("1: ")
+    expect(tab.locator("#play-button")).to_have_text("Play", timeout=30_000)  # played to the end
+    expect(tab.locator("#theta0-readout")).to_have_text("θ0 = 180.0°")
+    assert abs(abs(drawn_base_angle(tab)) - 180.0) <= 1e-3
+    angles = []
+    for position in ("0", "250", "500", "750", "1000"):
+        tab.locator("#time-slider").fill(position)
+        angles.append(float(tab.locator("#theta0-readout").inner_text().split("=")[1].strip().rstrip("°")))
+    assert angles[0] == pytest.approx(-50.0, abs=0.05) and angles[-1] == pytest.approx(180.0, abs=0.05)
+    assert len(set(angles)) == len(angles)
+    assert console.page_errors == []
+    assert console.errors() == []
