@@ -5,6 +5,9 @@ the Table 1 system, θ0_fin inside the single-step range so that every objective
 answer). The baseline is what the optimiser replaces: a dense scan of 2000 b4 values over the feasible
 interval, each evaluated by the core (peak torque on the core's grid).
 
+Multi-cycle rows: example A's arm with Δθ0 = 180° and 300° (beyond the tight bounds, so ``auto`` plans
+cycles), each objective (min_time under |τ| <= (5, 2) N m), and min_torque_squared with ``refine``.
+
 Run: ``.venv/bin/python bench/plan_latency.py [--requests 100] [--out bench/results/plan_latency.json]``.
 """
 
@@ -67,6 +70,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--requests", type=int, default=100)
     parser.add_argument("--scan-cases", type=int, default=10, help="random cases also timed with the scan")
+    parser.add_argument("--cycle-repeats", type=int, default=15, help="timed runs per multi-cycle row")
+    parser.add_argument(
+        "--refine-repeats", type=int, default=3, help="timed runs per refined multi-cycle row"
+    )
     parser.add_argument("--out", type=Path, default=Path("bench/results/plan_latency.json"))
     args = parser.parse_args()
     cases = list(EXAMPLES.values()) + random_requests(args.requests, seed=7)
@@ -96,14 +103,44 @@ def main() -> None:
     plan_med = results["plan_min_peak_torque"]["median_ms"] / 1e3  # type: ignore[index]
     results["speedup_min_peak_torque_vs_scan"] = base / plan_med
     results["plan_failures"] = failures
+    results.update(multi_cycle_rows(args.cycle_repeats, args.refine_repeats))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2))
-    print(f"{'call':<28}{'median ms':>12}{'p95 ms':>10}{'n':>6}")
+    print(f"{'call':<40}{'median ms':>12}{'p95 ms':>10}{'n':>6}")
     for key, val in results.items():
         if isinstance(val, dict):
-            print(f"{key:<28}{val['median_ms']:>12.2f}{val['p95_ms']:>10.2f}{val['n']:>6}")
+            print(f"{key:<40}{val['median_ms']:>12.2f}{val['p95_ms']:>10.2f}{val['n']:>6}")
     print(f"plan(min_peak_torque) is {results['speedup_min_peak_torque_vs_scan']:.0f}x faster than the scan")
-    print(f"failed plans: {failures}; written to {args.out}")
+    print(f"failed plans: {failures}; failed multi-cycle plans per variant: {results['cycles_failures']}")
+    print(f"written to {args.out}")
+
+
+def multi_cycle_rows(repeats: int, refine_repeats: int) -> dict[str, object]:
+    """Latency of multi-cycle plans: example A's arm, Δθ0 = 180° and 300°, each objective and refine."""
+    start, goal = EXAMPLES["A"]
+    variants: dict[str, dict[str, object]] = {
+        "min_peak_torque": {"objective": Objective.MIN_PEAK_TORQUE},
+        "min_torque_squared": {"objective": Objective.MIN_TORQUE_SQUARED},
+        "min_time": {"objective": Objective.MIN_TIME, "limits": Limits(torque=(5.0, 2.0))},
+        "min_torque_squared_refine": {"objective": Objective.MIN_TORQUE_SQUARED, "refine": True},
+    }
+    out: dict[str, object] = {}
+    failed: dict[str, int] = {}
+    for delta in (180.0, 300.0):
+        far = JointConfig(start.theta0 + math.radians(delta), goal.theta1, goal.theta2)
+        for name, kw in variants.items():
+            solver.plan(start, far, **kw)  # type: ignore[arg-type]  # warm up (the collocation NLP)
+            lat = []
+            for _ in range(refine_repeats if "refine" in name else repeats):
+                t0 = time.perf_counter()
+                res = solver.plan(start, far, **kw)  # type: ignore[arg-type]
+                lat.append(time.perf_counter() - t0)
+                failed += (
+                    not res.success or res.plan is None or res.plan.method is not solver.Method.MULTI_STEP
+                )
+            out[f"cycles_{delta:.0f}deg_{name}"] = summary(lat)
+    out["cycles_failures"] = failed
+    return out
 
 
 if __name__ == "__main__":
