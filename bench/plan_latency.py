@@ -135,9 +135,9 @@ def multi_cycle_rows(repeats: int, refine_repeats: int) -> dict[str, object]:
                 t0 = time.perf_counter()
                 res = solver.plan(start, far, **kw)  # type: ignore[arg-type]
                 lat.append(time.perf_counter() - t0)
-                failed += (
-                    not res.success or res.plan is None or res.plan.method is not solver.Method.MULTI_STEP
-                )
+                ok = res.success and res.plan is not None and res.plan.method is solver.Method.MULTI_STEP
+                key = f"{delta:.0f}deg_{name}"
+                failed[key] = failed.get(key, 0) + (not ok)
             out[f"cycles_{delta:.0f}deg_{name}"] = summary(lat)
     out["cycles_failures"] = failed
     return out
