@@ -108,7 +108,7 @@ def main() -> None:
     args.out.write_text(json.dumps(results, indent=2))
     print(f"{'call':<40}{'median ms':>12}{'p95 ms':>10}{'n':>6}")
     for key, val in results.items():
-        if isinstance(val, dict):
+        if isinstance(val, dict) and "median_ms" in val:
             print(f"{key:<40}{val['median_ms']:>12.2f}{val['p95_ms']:>10.2f}{val['n']:>6}")
     print(f"plan(min_peak_torque) is {results['speedup_min_peak_torque_vs_scan']:.0f}x faster than the scan")
     print(f"failed plans: {failures}; failed multi-cycle plans per variant: {results['cycles_failures']}")
