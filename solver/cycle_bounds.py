@@ -41,6 +41,8 @@ __all__ = [
     "window_target",
 ]
 
+#: Counts beyond this are not computed (least_cycles answers None).
+MAX_COUNT = 1e15
 #: Relative slack [rad per rad] in the cycle count, so that a request on a bound needs no extra cycle.
 COUNT_TOL = 1e-9
 
@@ -132,16 +134,18 @@ def cycle_capacity(system: System, rng: CycleRange) -> CycleCapacity:
 def least_cycles(cap: CycleCapacity, excess: float, delta_theta1: float) -> int | None:
     """The least number of cycles that reaches the path-dependent rotation ``excess`` (module docstring);
     0 within the tight bounds. None when no count does: |Δθ1| exceeds ``max_sweep`` (the final approach
-    would break the cap) or the range allows no cycle (gain 0) and ``excess`` lies beyond the bounds."""
+    would break the cap) or the range allows no cycle (gain 0) and ``excess`` lies beyond the bounds; also
+    None beyond :data:`MAX_COUNT` cycles (a vanishing rotation per cycle)."""
     if abs(delta_theta1) > cap.max_sweep * (1.0 + COUNT_TOL):
         return None
     beyond = abs(excess) - cap.half_width * abs(delta_theta1)
     slack = COUNT_TOL * max(1.0, abs(excess))
     if beyond <= slack:
         return 0
-    if cap.per_cycle <= 0.0:
+    ratio = (beyond - slack) / cap.per_cycle if cap.per_cycle > 0.0 else math.inf
+    if not ratio <= MAX_COUNT:
         return None
-    return max(1, math.ceil((beyond - slack) / cap.per_cycle))
+    return max(1, math.ceil(ratio))
 
 
 def orientation_targets(

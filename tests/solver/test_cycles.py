@@ -420,3 +420,11 @@ def test_refine_turns_the_stop_and_go_manoeuvre_into_one_motion(theta0_deg: floa
     xe, ye = end_effector(REF, *_tuple(goal))
     assert abs(ends.x_e[1] - xe) <= 1e-7 and abs(ends.y_e[1] - ye) <= 1e-7
     assert_momentum_ivp(plan, REF, n=401, tol=1e-6)
+
+
+def test_a_vanishing_sweep_is_an_answer_not_an_overflow() -> None:
+    """max_sweep 1e-300 rad: no count respects it (|Δθ1| is larger); feasibility says infeasible."""
+    report = solver.feasibility(System.table1(), START_A, goal_a(180.0), max_sweep=1e-300)
+    assert report.verdict is solver.Verdict.INFEASIBLE
+    cap = solver.cycle_capacity(System.table1(), solver.CycleRange(0.0, math.pi, 1e-300))
+    assert solver.least_cycles(cap, 10.0, 0.0) is None
