@@ -12,7 +12,8 @@ like Δ and its shortest time like √Δ, so for every objective the cheapest wa
 among the cycles is full sweeps (``max_sweep``) and one remainder; the remainder, which also sets how
 much the final approach turns the base, is chosen by a bounded scalar search on the objective. Step
 durations follow the objective as for the three-step manoeuvre: for ``min_time`` each step takes its own
-shortest time under the limits; for the torque objectives the steps share the given duration.
+shortest time under the limits; for the torque objectives the steps share the given duration
+(:func:`~solver.three_step.step_durations`).
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ from solver.problem import Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory, peak_of
 from solver.single_step import exact_cos_range
-from solver.three_step import StepStats, split_durations
+from solver.three_step import StepStats, step_cost, step_durations
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -47,7 +48,6 @@ __all__ = [
     "plan_orientation",
     "refine_intervals",
     "refined_multi_step",
-    "step_durations",
 ]
 
 #: Steps whose q2 or θ1 change is below this [rad] are left out.
@@ -202,36 +202,6 @@ def _stats(seg: Segment, cache: dict[tuple[object, ...], StepStats], grid: int =
     )
 
 
-def step_durations(
-    stats: Sequence[StepStats], objective: Objective, total: float, limits: Limits
-) -> tuple[list[float], float]:
-    """Durations [s] of unit-duration steps with ``stats`` and the objective's value for them.
-
-    ``min_time``: each step its own shortest time under the torque (and rate) limits, the value their
-    sum; ``min_torque_squared``: T_i ∝ E_i^¼ summing to ``total``, the value Σ E_i/T_i³; otherwise
-    (peak torque, relative to the torque limits when given): T_i ∝ √P_i, the value the largest P_i/T_i².
-    """
-    if objective is Objective.MIN_TIME:
-        assert limits.torque is not None
-        out = []
-        for st in stats:
-            t = max(math.sqrt(st.tau[j] / limits.torque[j]) for j in range(2))
-            if limits.joint_rate is not None:
-                t = max(t, *(st.rate[j] / limits.joint_rate[j] for j in range(2)))
-            out.append(t)
-        if sum(out) <= 0.0:
-            return [total / len(out)] * len(out), total
-        out = [max(t, 1e-9 * sum(out)) for t in out]
-        return out, float(sum(out))
-    if objective is Objective.MIN_TORQUE_SQUARED:
-        durations = split_durations([math.sqrt(st.energy) for st in stats], total)
-        return durations, float(sum(st.energy / d**3 for st, d in zip(stats, durations, strict=True)))
-    ref = limits.torque if limits.torque is not None else (1.0, 1.0)
-    peaks = [max(st.tau[0] / ref[0], st.tau[1] / ref[1]) for st in stats]
-    durations = split_durations(peaks, total)
-    return durations, float(max(p / d**2 for p, d in zip(peaks, durations, strict=True)))
-
-
 def plan_multi_step(
     system: System,
     start: JointConfig,
@@ -281,7 +251,7 @@ def plan_multi_step(
         if design is None:
             return math.inf
         stats = [_stats(s, cache, SEARCH_GRID) for s in design.steps]
-        return step_durations(stats, objective, duration, limits)[1]
+        return step_cost(stats, objective, step_durations(stats, objective, duration, limits), limits)
 
     # Both orders of a cycle's sweeps (forward first or back first), each with its best remainder.
     best: tuple[float, float, bool] = (math.inf, 0.0, True)
@@ -299,7 +269,7 @@ def plan_multi_step(
     design = build(best[1], best[2])
     if design is None or abs(design.theta0_end - goal.theta0) > REACH_TOL * max(1.0, abs(goal.theta0)):
         return PlanResult(PlanStatus.SOLVER_FAILED, "the multi-cycle manoeuvre misses the goal", bounds)
-    durations, _ = step_durations([_stats(s, cache) for s in design.steps], objective, duration, limits)
+    durations = step_durations([_stats(s, cache) for s in design.steps], objective, duration, limits)
     return build_multi_step(design, start, goal, durations, samples, bounds)
 
 

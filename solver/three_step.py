@@ -32,6 +32,8 @@ __all__ = [
     "plan_three_step_optimised",
     "q2_star_candidates",
     "split_durations",
+    "step_cost",
+    "step_durations",
 ]
 
 #: Steps whose q2 or θ1 change is below this [rad] are left out.
@@ -92,35 +94,12 @@ class ThreeStepManoeuvre:
         self.stats = tuple(_unit_stats(seg) for seg in self.unit_steps)
 
     def durations(self, objective: Objective, total: float, limits: Limits) -> list[float]:
-        """Step durations for ``objective``: for torque objectives they sum to ``total`` (peak: T_i ∝ √P_i;
-        ∫τ²: T_i ∝ E_i^¼); for ``min_time`` each step takes its own shortest time under the limits."""
-        if objective is Objective.MIN_TIME:
-            assert limits.torque is not None
-            out = []
-            for st in self.stats:
-                t = max(math.sqrt(st.tau[j] / limits.torque[j]) for j in range(2))
-                if limits.joint_rate is not None:
-                    t = max(t, *(st.rate[j] / limits.joint_rate[j] for j in range(2)))
-                out.append(t)
-            if sum(out) <= 0.0:
-                return [total / len(out)] * len(out)
-            return [max(t, 1e-9 * total) for t in out]
-        if objective is Objective.MIN_TORQUE_SQUARED:
-            return split_durations([st.energy**0.5 for st in self.stats], total)
-        ref = limits.torque if limits.torque is not None else (1.0, 1.0)
-        return split_durations([max(st.tau[0] / ref[0], st.tau[1] / ref[1]) for st in self.stats], total)
+        """Step durations for ``objective`` (:func:`step_durations`)."""
+        return step_durations(self.stats, objective, total, limits)
 
     def cost(self, objective: Objective, durations: Sequence[float], limits: Limits) -> float:
-        """The objective's value for the given step durations."""
-        if objective is Objective.MIN_TIME:
-            return float(sum(durations))
-        if objective is Objective.MIN_TORQUE_SQUARED:
-            return float(sum(st.energy / d**3 for st, d in zip(self.stats, durations, strict=True) if d > 0))
-        ref = limits.torque if limits.torque is not None else (1.0, 1.0)
-        return float(
-            max(max(st.tau[0] / ref[0], st.tau[1] / ref[1]) / d**2
-                for st, d in zip(self.stats, durations, strict=True) if d > 0)
-        )  # fmt: skip
+        """The objective's value for the given step durations (:func:`step_cost`)."""
+        return step_cost(self.stats, objective, durations, limits)
 
     def trajectory(self, durations: Sequence[float]) -> Trajectory:
         """The steps with the given durations [s]."""
@@ -136,6 +115,45 @@ class ThreeStepManoeuvre:
             lo, hi = min(lo, c_min), max(hi, c_max)
         w_lo = w_hi = self.start.theta1
         return Certificate(lo, hi, w_lo, w_hi, True, True, 1.0 - max(abs(lo), abs(hi)))
+
+
+def step_durations(
+    stats: Sequence[StepStats], objective: Objective, total: float, limits: Limits
+) -> list[float]:
+    """Durations [s] of steps with unit-duration ``stats`` for ``objective``: for torque objectives they
+    sum to ``total`` (peak: T_i ∝ √P_i, relative to the torque limits when given; ∫τ²: T_i ∝ E_i^¼); for
+    ``min_time`` each step takes its own shortest time under the limits."""
+    if objective is Objective.MIN_TIME:
+        assert limits.torque is not None
+        out = []
+        for st in stats:
+            t = max(math.sqrt(st.tau[j] / limits.torque[j]) for j in range(2))
+            if limits.joint_rate is not None:
+                t = max(t, *(st.rate[j] / limits.joint_rate[j] for j in range(2)))
+            out.append(t)
+        if sum(out) <= 0.0:
+            return [total / len(out)] * len(out)
+        return [max(t, 1e-9 * total) for t in out]
+    if objective is Objective.MIN_TORQUE_SQUARED:
+        return split_durations([st.energy**0.5 for st in stats], total)
+    ref = limits.torque if limits.torque is not None else (1.0, 1.0)
+    return split_durations([max(st.tau[0] / ref[0], st.tau[1] / ref[1]) for st in stats], total)
+
+
+def step_cost(
+    stats: Sequence[StepStats], objective: Objective, durations: Sequence[float], limits: Limits
+) -> float:
+    """The objective's value for steps with unit-duration ``stats`` and the given durations [s]:
+    the total time, Σ E_i/T_i³, or the largest P_i/T_i²."""
+    if objective is Objective.MIN_TIME:
+        return float(sum(durations))
+    if objective is Objective.MIN_TORQUE_SQUARED:
+        return float(sum(st.energy / d**3 for st, d in zip(stats, durations, strict=True) if d > 0))
+    ref = limits.torque if limits.torque is not None else (1.0, 1.0)
+    return float(
+        max(max(st.tau[0] / ref[0], st.tau[1] / ref[1]) / d**2
+            for st, d in zip(stats, durations, strict=True) if d > 0)
+    )  # fmt: skip
 
 
 def _unit_stats(seg: Segment) -> StepStats:
