@@ -10,11 +10,12 @@ RUN useradd --create-home --uid 10001 --shell /usr/sbin/nologin ffplan
 
 WORKDIR /srv/ffplan
 
-# Dependencies first, in their own cached layer: only pyproject.toml decides it.
-COPY pyproject.toml ./
+# Dependencies first, in their own cached layer: the runtime requirements of pyproject.toml, at the
+# versions of constraints.txt (the lock `make run` and `make test` install from; `make lock` writes it).
+COPY pyproject.toml constraints.txt ./
 RUN python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies']))" \
         > /tmp/requirements.txt \
-    && pip install --no-cache-dir -r /tmp/requirements.txt \
+    && pip install --no-cache-dir -c constraints.txt -r /tmp/requirements.txt \
     && rm /tmp/requirements.txt
 
 # Then the code.

@@ -43,7 +43,7 @@ def test_hadolint_passes() -> None:
 
 
 def test_dockerfile_shape() -> None:
-    """Slim base, non-root user, dependencies before the code, uvicorn CMD, HEALTHCHECK."""
+    """Slim base, non-root user, locked dependencies before the code, uvicorn CMD, HEALTHCHECK."""
     ins = instructions()
     words = [w for w, _ in ins]
     assert ins[0][0] == "FROM" and re.fullmatch(r"python:3\.\d+-slim", ins[0][1])
@@ -57,6 +57,10 @@ def test_dockerfile_shape() -> None:
         < first_code
     )
     assert words.index("USER") > install
+    # The same lock as `make run` and `make test`: copied with pyproject.toml, installed with -c.
+    copy_lock = next(a for w, a in ins if w == "COPY" and "pyproject.toml" in a).split()
+    assert "constraints.txt" in copy_lock[:-1]
+    assert "-c constraints.txt -r /tmp/requirements.txt" in ins[install][1]
     cmd = json.loads(next(a for w, a in ins if w == "CMD"))
     assert cmd[:4] == ["python", "-m", "uvicorn", "app.main:app"]
     assert cmd[cmd.index("--host") + 1] == "0.0.0.0" and cmd[cmd.index("--port") + 1] == "8000"
