@@ -7,7 +7,6 @@ an unexpected failure is answered with a generic problem that leaks no internals
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Iterable, Sequence
 from http import HTTPStatus
 from typing import Any
@@ -29,8 +28,6 @@ __all__ = [
     "problem_response",
     "validation_problem",
 ]
-
-logger = logging.getLogger("ffplan.app")
 
 _TITLES = {
     "validation_error": "Invalid request",
@@ -197,18 +194,11 @@ async def _on_http(request: Request, exc: Exception) -> Response:
     return problem_response(model, headers=dict(exc.headers) if exc.headers else None)
 
 
-async def _on_unexpected(request: Request, exc: Exception) -> Response:
-    logger.exception("unhandled error on %s %s", request.method, request.url.path, exc_info=exc)
-    problem = ApiProblem(
-        500, "internal_error", "the service failed to answer this request; the failure is logged"
-    )
-    return problem_response(problem.to_model(request.url.path))
-
-
 def install_handlers(app: FastAPI) -> None:
     """Register the problem-details handlers on ``app``."""
     app.add_exception_handler(ApiProblem, _on_problem)
     app.add_exception_handler(RequestValidationError, _on_validation)
     app.add_exception_handler(InputError, _on_input_error)
     app.add_exception_handler(StarletteHTTPException, _on_http)
-    app.add_exception_handler(Exception, _on_unexpected)
+    # Unexpected exceptions are answered by app.middleware.UnexpectedErrorMiddleware: a handler for
+    # Exception here would run in Starlette's ServerErrorMiddleware, which re-raises after answering.

@@ -6,7 +6,7 @@ from fastapi import FastAPI
 
 from app.errors import install_handlers
 from app.lifespan import lifespan
-from app.middleware import BodySizeLimitMiddleware
+from app.middleware import BodySizeLimitMiddleware, UnexpectedErrorMiddleware
 from app.openapi import install_openapi
 from app.pool import SolverPool
 from app.routes import feasibility, figures, health, page, plan, systems
@@ -42,6 +42,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for module in (plan, figures, feasibility, systems, health, page):
         app.include_router(module.router)
     app.add_middleware(BodySizeLimitMiddleware, max_body_bytes=settings.max_body_bytes)
+    app.add_middleware(UnexpectedErrorMiddleware)  # outermost of ours: answers what escapes the rest
     install_openapi(app)
     return app
 

@@ -1,16 +1,69 @@
-"""A pure ASGI middleware that refuses request bodies over the size limit with 413 problem details.
+"""Pure ASGI middlewares: the 413 body-size limit, and the last resort that answers unexpected errors.
 
 Both the declared ``Content-Length`` and the bytes actually received are checked (a chunked body has
 no length); an accepted body is buffered and replayed to the application.
+
+An exception that escapes the application would reach Starlette's ``ServerErrorMiddleware``, which
+answers and then re-raises it; uvicorn then closes the keep-alive connection without
+``Connection: close`` and the client's next request on it fails (ECONNRESET).
+:class:`UnexpectedErrorMiddleware` answers the 500 problem itself and swallows the exception, so the
+connection stays usable.
 """
 
 from __future__ import annotations
+
+import logging
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from app.errors import ApiProblem
 
-__all__ = ["BodySizeLimitMiddleware"]
+__all__ = ["BodySizeLimitMiddleware", "UnexpectedErrorMiddleware"]
+
+logger = logging.getLogger("ffplan.app")
+
+
+class UnexpectedErrorMiddleware:
+    """A 500 ``internal_error`` problem for any exception the application lets escape (logged)."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Run the application; answer an escaped exception with problem details, keep the connection."""
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        started = False
+
+        async def watch(message: Message) -> None:
+            """Pass ``message`` on, noting when the response has started."""
+            nonlocal started
+            if message["type"] == "http.response.start":
+                started = True
+            await send(message)
+
+        try:
+            await self.app(scope, receive, watch)
+        except Exception:
+            logger.exception("unhandled error on %s %s", scope.get("method"), scope.get("path"))
+            if started:  # nothing sensible can follow a partial answer: let the server close
+                raise
+            problem = ApiProblem(
+                500, "internal_error", "the service failed to answer this request; the failure is logged"
+            ).to_model(scope.get("path"))
+            body = problem.model_dump_json(exclude_none=True).encode()
+            await send(
+                {
+                    "type": "http.response.start",
+                    "status": 500,
+                    "headers": [
+                        (b"content-type", b"application/problem+json"),
+                        (b"content-length", str(len(body)).encode()),
+                    ],
+                }
+            )
+            await send({"type": "http.response.body", "body": body})
 
 
 class BodySizeLimitMiddleware:
