@@ -156,12 +156,13 @@ def test_batch_shows_progress_and_keeps_going(tmp_path: Path) -> None:
         json.loads(line) for line in (tmp_path / "answers.jsonl").read_text(encoding="utf-8").splitlines()
     ]
     assert [a["line"] for a in answers] == [1, 2, 3, 4]
-    assert [a.get("code", a["status"]) for a in answers] == [
-        "ok",
-        "outside_physical_bounds",
-        "bad_input",
-        "ok",
+    assert [(a["status"], a.get("code")) for a in answers] == [
+        ("ok", None),
+        ("refused", "outside_physical_bounds"),
+        ("bad_input", "validation_error"),
+        ("ok", None),
     ]
+    assert answers[1]["problem"]["status"] == 422
 
 
 @pytest.mark.parametrize("command", [[], ["serve"], ["plan"], ["feasibility"], ["example"]])

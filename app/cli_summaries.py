@@ -1,0 +1,80 @@
+"""The one-screen summaries ``ffplan`` prints for a plan and for a feasibility report."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from schemas import FeasibilityResponse, PlanRequest, PlanResponse
+
+__all__ = ["deg", "feasibility_summary", "plan_summary"]
+
+
+def deg(value: float | None, digits: int = 3) -> str:
+    """An angle in degrees with ``digits`` decimals (no "-0"); "–" for None."""
+    if value is None:
+        return "–"
+    text = f"{value:.{digits}f}"
+    if text.startswith("-") and float(text) == 0.0:
+        text = text[1:]
+    return f"{text}°"
+
+
+def _span(pair: Sequence[float] | None, digits: int = 2) -> str:
+    return f"[{deg(pair[0], digits)}, {deg(pair[1], digits)}]" if pair else "–"
+
+
+def _rows(rows: Sequence[tuple[str, str]]) -> str:
+    width = max(len(k) for k, _ in rows)
+    return "".join(f"{k.ljust(width)}  {v}\n" for k, v in rows)
+
+
+def plan_summary(request: PlanRequest, plan: PlanResponse) -> str:
+    """The one-screen summary of a plan: method, b4, θ0_fin, peaks, certificate, solver."""
+    theta0_in = plan.trajectory.theta0_deg[0]
+    delta = plan.theta0_final_deg - theta0_in
+    tau, rate = plan.peak_torque_nm, plan.peak_joint_rate_deg_s
+    cert = plan.certificate
+    exact = " (exact)" if cert.exact else ""
+    steps = " → ".join(f"{s.kind} {s.duration_s:.3g} s" for s in plan.segments)
+    s = plan.solver
+    rows = [
+        ("status", plan.status),
+        ("method", plan.method),
+        ("objective", request.objective.value),
+        ("steps", steps),
+        ("duration", f"{plan.duration_s:.6g} s"),
+        ("b4", f"{plan.b4:.6g}" if plan.b4 is not None else "– (three-step plan)"),
+        ("θ0_fin", f"{deg(plan.theta0_final_deg)}  (θ0_in {deg(theta0_in)}, Δθ0 {deg(delta)})"),
+        ("bounds Δθ0", f"tight {_span(plan.bounds_deg.tight)}, paper {_span(plan.bounds_deg.paper)}"),
+        ("peak torque", f"|τ1| = {tau[0]:.4g} N m, |τ2| = {tau[1]:.4g} N m"),
+        ("peak rate", f"|q̇1| = {rate[0]:.4g} deg/s, |q̇2| = {rate[1]:.4g} deg/s"),
+        ("certificate", f"cos q2 ∈ [{cert.x_min:.6g}, {cert.x_max:.6g}]{exact}: |x| <= 1 holds"),
+        ("solver", f"{s.name} ({s.status}), {s.iterations} iterations, {s.solve_time_ms:.3g} ms"),
+    ]
+    if plan.refinement is not None and not plan.refinement.converged:
+        rows.append(("refinement", f"not converged ({plan.refinement.message}): the unrefined plan"))
+    return _rows(rows)
+
+
+def feasibility_summary(report: FeasibilityResponse) -> str:
+    """The one-screen summary of a feasibility report: verdict, bounds and what one step reaches."""
+    single = report.single_step
+    bounds = report.bounds_deg
+    delta = report.delta_theta0_deg
+    b4 = f"[{single.b4_range[0]:.6g}, {single.b4_range[1]:.6g}]" if single.b4_range else "–"
+    return _rows(
+        [
+            ("verdict", report.verdict),
+            ("reason", report.reason),
+            ("Δθ0 requested", deg(delta) if delta is not None else "free"),
+            ("within bounds", "yes" if report.within_bounds else "no"),
+            ("tight bounds", _span(bounds.tight) if bounds else "–"),
+            ("paper bounds", _span(bounds.paper) if bounds else "–"),
+            ("Δθ1, Δq2", f"{deg(report.delta_theta1_deg)}, {deg(report.delta_q2_deg)}"),
+            ("one step θ0_fin", _span(single.theta0_final_range_deg)),
+            ("feasible b4", b4),
+            ("three steps", "feasible" if report.three_step.feasible else "not feasible"),
+        ]
+    )
