@@ -56,15 +56,7 @@ __all__ = [
     "to_system",
 ]
 
-SegmentKind = Literal["quartic", "locked_elbow", "elbow", "polynomial", "collocation"]
 MethodName = Literal["single_step", "three_step"]
-_SEGMENT_KINDS: dict[str, SegmentKind] = {
-    "quartic": "quartic",
-    "locked_elbow": "locked_elbow",
-    "elbow": "elbow",
-    "polynomial": "polynomial",
-    "collocation": "collocation",
-}
 _METHODS: dict[solver.Method, MethodName] = {
     solver.Method.SINGLE_STEP: "single_step",
     solver.Method.THREE_STEP: "three_step",
@@ -203,12 +195,12 @@ def _plan_response(result: solver.PlanResult) -> PlanResponse:
     m = p.samples
     segments = [
         SegmentOut(
-            kind=_SEGMENT_KINDS[seg.kind.value],
+            kind=seg.kind,
             start_s=start,
             duration_s=seg.duration,
             q2_start_deg=math.degrees(seg.q2_start),
             q2_end_deg=math.degrees(seg.q2_end),
-            q2_star_deg=math.degrees(seg.q2_start) if seg.kind.value == "locked_elbow" else None,
+            q2_star_deg=math.degrees(seg.q2_start) if seg.kind is solver.SegmentKind.LOCKED_ELBOW else None,
             theta0_end_deg=math.degrees(seg.theta0_end),
         )
         for seg, start in zip(p.trajectory.segments, p.trajectory.starts, strict=True)

@@ -15,11 +15,15 @@ from schemas.configuration import (
 from schemas.feasibility import FeasibilityRequest, FeasibilityResponse, SingleStepOut, ThreeStepOut
 from schemas.health import Health
 from schemas.plan import (
+    B4_LIMIT,
+    JOINT_RATE_RANGE_DEG_S,
+    TORQUE_RANGE_NM,
     BoundsDeg,
     CertificateOut,
     LimitsSpec,
     PlanRequest,
     PlanResponse,
+    RefinementOut,
     SegmentOut,
     SolverOut,
     TrajectoryOut,
@@ -28,8 +32,11 @@ from schemas.problem import PROBLEM_MEDIA_TYPE, FieldError, ProblemDetail, probl
 from schemas.system import TABLE1, BodySpec, DerivedConstants, SystemResponse, SystemSpec
 
 __all__ = [
+    "B4_LIMIT",
+    "JOINT_RATE_RANGE_DEG_S",
     "PROBLEM_MEDIA_TYPE",
     "TABLE1",
+    "TORQUE_RANGE_NM",
     "BodySpec",
     "BoundsDeg",
     "CertificateOut",
@@ -48,6 +55,7 @@ __all__ = [
     "PlanRequest",
     "PlanResponse",
     "ProblemDetail",
+    "RefinementOut",
     "SegmentOut",
     "SingleStepOut",
     "SolverOut",

@@ -10,15 +10,19 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 from schemas._base import ApiModel, ResponseModel
 from schemas.configuration import GoalConfiguration, StartConfiguration
 from schemas.system import TABLE1, SystemSpec
-from solver import Method, Objective
+from solver import Method, Objective, SegmentKind
 
 __all__ = [
+    "B4_LIMIT",
+    "JOINT_RATE_RANGE_DEG_S",
     "MAX_SAMPLES",
+    "TORQUE_RANGE_NM",
     "BoundsDeg",
     "CertificateOut",
     "LimitsSpec",
     "PlanRequest",
     "PlanResponse",
+    "RefinementOut",
     "SegmentOut",
     "SolverOut",
     "TrajectoryOut",
@@ -27,8 +31,21 @@ __all__ = [
 #: Largest number of trajectory samples one request may ask for.
 MAX_SAMPLES = 20001
 
-Torque = Annotated[float, Strict(), Field(gt=0.0, le=1e9, allow_inf_nan=False)]
-Rate = Annotated[float, Strict(), Field(gt=0.0, le=1e6, allow_inf_nan=False)]
+#: Largest |b4| a request may give [kg m²/rad³]; /v1/feasibility reports b4 ranges clipped to it.
+B4_LIMIT = 1e9
+
+#: The physically meaningful torque limits [N m]: micro-newton-metres to mega-newton-metres. Beyond
+#: them, min_time durations leave floating point (1e-160 N m overflowed before this range).
+TORQUE_RANGE_NM = (1e-6, 1e6)
+#: The meaningful joint rate limits [deg/s].
+JOINT_RATE_RANGE_DEG_S = (1e-6, 1e5)
+
+Torque = Annotated[float, Strict(), Field(ge=TORQUE_RANGE_NM[0], le=TORQUE_RANGE_NM[1], allow_inf_nan=False)]
+Rate = Annotated[
+    float,
+    Strict(),
+    Field(ge=JOINT_RATE_RANGE_DEG_S[0], le=JOINT_RATE_RANGE_DEG_S[1], allow_inf_nan=False),
+]
 
 
 class LimitsSpec(ApiModel):
@@ -36,11 +53,13 @@ class LimitsSpec(ApiModel):
 
     torque_nm: Annotated[list[Torque], Field(min_length=2, max_length=2)] | None = Field(
         default=None,
-        description="Torque limits [|τ1|, |τ2|] [N m], each > 0; needed by objective min_time.",
+        description=f"Torque limits [|τ1|, |τ2|] [N m], each from {TORQUE_RANGE_NM[0]:g} to "
+        f"{TORQUE_RANGE_NM[1]:g}; needed by objective min_time.",
     )
     joint_rate_deg_s: Annotated[list[Rate], Field(min_length=2, max_length=2)] | None = Field(
         default=None,
-        description="Joint rate limits [|q̇1|, |q̇2|] [deg/s], each > 0.",
+        description=f"Joint rate limits [|q̇1|, |q̇2|] [deg/s], each from {JOINT_RATE_RANGE_DEG_S[0]:g} to "
+        f"{JOINT_RATE_RANGE_DEG_S[1]:g}.",
     )
 
 
@@ -74,11 +93,11 @@ class PlanRequest(ApiModel):
     )
     b4: Annotated[float, Strict()] | None = Field(
         default=None,
-        ge=-1e9,
-        le=1e9,
+        ge=-B4_LIMIT,
+        le=B4_LIMIT,
         allow_inf_nan=False,
-        description="Leading coefficient b4 of the quartic u(w) [kg m²/rad³, w in rad]; required by, "
-        "and only allowed with, objective fixed_b4.",
+        description=f"Leading coefficient b4 of the quartic u(w) [kg m²/rad³, w in rad], |b4| <= "
+        f"{B4_LIMIT:g}; required by, and only allowed with, objective fixed_b4.",
     )
     method: Method = Field(
         default=Method.AUTO,
@@ -158,9 +177,10 @@ class CertificateOut(ResponseModel):
 class SegmentOut(ResponseModel):
     """One rest-to-rest step of the manoeuvre."""
 
-    kind: Literal["quartic", "locked_elbow", "elbow", "polynomial", "collocation"] = Field(
+    kind: SegmentKind = Field(
         description="quartic: the paper's smooth step; locked_elbow: q2 held at q2* while θ1 moves; "
-        "elbow: θ1 held while q2 moves."
+        "elbow: θ1 held while q2 moves; polynomial: a step of a richer family (u_degree, w_extra); "
+        "collocation: a refined step."
     )
     start_s: float = Field(description="Start time of the step [s].")
     duration_s: float = Field(description="Duration of the step [s].")
@@ -198,6 +218,16 @@ class SolverOut(ResponseModel):
     solve_time_ms: float = Field(description="Solver wall time [ms].")
 
 
+class RefinementOut(ResponseModel):
+    """How the refinement (``refine: true``) ended."""
+
+    converged: bool = Field(
+        description="True when the collocation converged (the plan is refined); false: the plan is the "
+        "unrefined polynomial one."
+    )
+    message: str = Field(description="The refinement's outcome, readable.")
+
+
 class PlanResponse(ResponseModel):
     """A planned manoeuvre (status ok). Refusals are problem details (422/503), never a 200."""
 
@@ -224,3 +254,7 @@ class PlanResponse(ResponseModel):
     peak_joint_rate_deg_s: list[float] = Field(description="Peak [|q̇1|, |q̇2|] [deg/s].")
     trajectory: TrajectoryOut = Field(description="The sampled motion.")
     solver: SolverOut = Field(description="Solver statistics.")
+    refinement: RefinementOut | None = Field(
+        default=None,
+        description="For refine: true, whether the refinement converged; null when no refinement was asked.",
+    )
