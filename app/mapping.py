@@ -18,6 +18,7 @@ import numpy.typing as npt
 import solver
 from app.errors import ApiProblem, field_error
 from schemas import (
+    B4_LIMIT,
     BodySpec,
     BoundsDeg,
     CertificateOut,
@@ -309,6 +310,14 @@ def _unreachable(request: FeasibilityRequest, error: solver.InputError) -> Feasi
     )
 
 
+def _b4_range(interval: solver.Interval | None) -> list[float] | None:
+    """The feasible b4 interval that a plan request can ask for (clipped to |b4| <= B4_LIMIT)."""
+    if interval is None:
+        return None
+    lo, hi = max(interval.lo, -B4_LIMIT), min(interval.hi, B4_LIMIT)
+    return [lo, hi] if lo <= hi else None
+
+
 _VERDICTS: dict[solver.Verdict, Literal["single_step", "three_step", "infeasible"]] = {
     solver.Verdict.SINGLE_STEP: "single_step",
     solver.Verdict.THREE_STEP: "three_step",
@@ -341,7 +350,7 @@ def feasibility(
         single_step=SingleStepOut(
             feasible=single.feasible,
             theta0_final_range_deg=_deg_pair(t_range.lo, t_range.hi) if t_range is not None else None,
-            b4_range=[b_range.lo, b_range.hi] if b_range is not None else None,
+            b4_range=_b4_range(b_range),
         ),
         three_step=ThreeStepOut(feasible=report.three_step_feasible),
         verdict=_VERDICTS[report.verdict],

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field, Strict
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, Strict
 
 __all__ = [
     "ANGLE_LIMIT_DEG",
     "ApiModel",
     "Degrees",
     "FiniteFloat",
+    "Integer",
     "Pair",
     "ResponseModel",
 ]
@@ -24,6 +25,17 @@ ANGLE_LIMIT_DEG = 3600.0
 
 #: A finite JSON number (integers are accepted, strings and booleans are not).
 FiniteFloat = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+
+
+def _integral(value: object) -> object:
+    """A float with no fractional part as the int it is (JSON Schema's ``integer`` includes 8.0)."""
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+#: A JSON integer: 8 or 8.0 (JSON Schema's ``integer``), not 8.5, "8" or true.
+Integer = Annotated[int, Strict(), BeforeValidator(_integral)]
 
 #: An angle in degrees, |angle| <= 3600°.
 Degrees = Annotated[float, Strict(), Field(ge=-ANGLE_LIMIT_DEG, le=ANGLE_LIMIT_DEG, allow_inf_nan=False)]

@@ -10,13 +10,14 @@ from __future__ import annotations
 from enum import StrEnum
 from typing import Annotated, Any, Literal
 
-from pydantic import Discriminator, Field, Strict, Tag, ValidationError, model_validator
+from pydantic import ConfigDict, Discriminator, Field, Strict, Tag, ValidationError, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from schemas._base import ANGLE_LIMIT_DEG, ApiModel, Degrees
 
 __all__ = [
     "CONFIGURATION_TAGS",
+    "GOAL_ATTITUDE_RULE",
     "Elbow",
     "EndEffectorConfiguration",
     "GoalConfiguration",
@@ -80,14 +81,28 @@ def _field_error(loc: str, kind: str, message: str, value: Any) -> ValidationErr
     )
 
 
+#: The rule joining the goal's attitude fields, in JSON Schema: theta0_deg (a number or null) or a
+#: theta0_window_deg array, not both a number and an array. (lo <= hi cannot be written in JSON Schema:
+#: the window's description states it.)
+GOAL_ATTITUDE_RULE: dict[str, Any] = {
+    "if": {"required": ["theta0_window_deg"], "properties": {"theta0_window_deg": {"type": "array"}}},
+    "then": {"properties": {"theta0_deg": {"type": "null"}}},
+    "else": {"required": ["theta0_deg"]},
+}
+
+
 class _GoalAttitude(ApiModel):
     """The goal's attitude fields and the rule joining them."""
+
+    model_config = ConfigDict(json_schema_extra=GOAL_ATTITUDE_RULE)
 
     theta0_deg: Degrees | None = Field(default=None, description=_GOAL_THETA0)
     theta0_window_deg: Window | None = Field(
         default=None,
         description=f"Final base attitude window [lo, hi] [deg], lo <= hi, |value| <= {ANGLE_LIMIT_DEG:g}°: "
-        "θ0_fin is left free within it. Give it instead of theta0_deg.",
+        "θ0_fin is left free within it. Give it instead of theta0_deg (or with theta0_deg null). "
+        "The order lo <= hi is a rule JSON Schema cannot express: a reversed window is refused (422, "
+        "error type window_order).",
     )
 
     @model_validator(mode="after")

@@ -34,8 +34,9 @@ class SingleStepOut(ResponseModel):
         "reaches (within the goal's window, if any); null when none is known."
     )
     b4_range: list[float] | None = Field(
-        description="Feasible interval [lo, hi] of b4 [kg m²/rad³] for the requested θ0_fin; null "
-        "when θ0_fin is free or no single step reaches it."
+        description="Feasible interval [lo, hi] of b4 [kg m²/rad³] for the requested θ0_fin, within the "
+        "|b4| <= 1e9 that POST /v1/plan accepts (so every value in it can be asked for); null when θ0_fin "
+        "is free or no single step reaches it with such a b4."
     )
 
 

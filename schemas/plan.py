@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import Field, Strict, ValidationError, model_validator
+from pydantic import ConfigDict, Field, Strict, ValidationError, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
-from schemas._base import ApiModel, ResponseModel
+from schemas._base import ApiModel, Integer, ResponseModel
 from schemas.configuration import GoalConfiguration, StartConfiguration
 from schemas.system import TABLE1, SystemSpec
 from solver import Method, Objective, SegmentKind
@@ -16,6 +16,7 @@ __all__ = [
     "B4_LIMIT",
     "JOINT_RATE_RANGE_DEG_S",
     "MAX_SAMPLES",
+    "PLAN_REQUEST_RULES",
     "TORQUE_RANGE_NM",
     "BoundsDeg",
     "CertificateOut",
@@ -69,8 +70,47 @@ def _error(loc: tuple[str, ...], kind: str, message: str, value: object) -> Vali
     )
 
 
+def _objective_is(name: str) -> dict[str, Any]:
+    return {"required": ["objective"], "properties": {"objective": {"const": name}}}
+
+
+#: The rules joining a plan request's fields, in JSON Schema (PlanRequest._objective_needs enforces them):
+#: fixed_b4 needs a number b4 and the paper's family, other objectives leave b4 null; refine needs
+#: min_torque_squared; min_time needs limits.torque_nm.
+PLAN_REQUEST_RULES: list[dict[str, Any]] = [
+    {
+        "if": _objective_is(Objective.FIXED_B4.value),
+        "then": {
+            "required": ["b4"],
+            "properties": {"b4": {"type": "number"}, "u_degree": {"const": 4}, "w_extra": {"const": 0}},
+        },
+        "else": {"properties": {"b4": {"type": "null"}}},
+    },
+    {
+        "if": {"required": ["refine"], "properties": {"refine": {"const": True}}},
+        "then": _objective_is(Objective.MIN_TORQUE_SQUARED.value),
+    },
+    {
+        "if": _objective_is(Objective.MIN_TIME.value),
+        "then": {
+            "required": ["limits"],
+            "properties": {
+                "limits": {"required": ["torque_nm"], "properties": {"torque_nm": {"type": "array"}}}
+            },
+        },
+    },
+]
+
+
 class PlanRequest(ApiModel):
-    """A planning request: from ``start`` to ``goal`` in ``duration_s`` seconds."""
+    """A planning request: from ``start`` to ``goal`` in ``duration_s`` seconds.
+
+    Cross-field rules (also in the document, as ``allOf`` of if/then): objective fixed_b4 needs b4 (and
+    u_degree 4, w_extra 0), the other objectives leave b4 null; refine needs min_torque_squared;
+    min_time needs limits.torque_nm.
+    """
+
+    model_config = ConfigDict(json_schema_extra=lambda schema: schema.update(allOf=PLAN_REQUEST_RULES))
 
     system: SystemSpec = Field(default=TABLE1, description="The robot; default: the paper's Table 1 system.")
     start: StartConfiguration = Field(description="Start configuration (joint or end-effector form).")
@@ -104,20 +144,20 @@ class PlanRequest(ApiModel):
         description="auto (single step, else three steps), single_step (only one smooth step) or three_step.",
     )
     limits: LimitsSpec = Field(default=LimitsSpec(), description="Actuator limits.")
-    samples: Annotated[int, Strict()] = Field(
+    samples: Integer = Field(
         default=201,
         ge=2,
         le=MAX_SAMPLES,
         description=f"Number of evenly spaced trajectory samples returned, 2 to {MAX_SAMPLES}.",
     )
-    u_degree: Annotated[int, Strict()] = Field(
+    u_degree: Integer = Field(
         default=4,
         ge=4,
         le=8,
         description="Degree n of the polynomial u(w) of a single step, 4 to 8 (n − 3 free coefficients); "
         "4 is the paper's quartic.",
     )
-    w_extra: Annotated[int, Strict()] = Field(
+    w_extra: Integer = Field(
         default=0,
         ge=0,
         le=4,

@@ -78,19 +78,40 @@ def test_generated_client_plans_example_a(live_server: LiveServer, tmp_path: Pat
             del sys.modules[name]
 
 
+#: schemathesis.toml for the run: a valid request the planner refuses is a 422 with its own code (the
+#: hooks' positive_data_is_not_invalid check tells it from a validation_error), and a solve over its
+#: limit is the documented 503 solver_timeout; a 500 stays a failure.
+SCHEMATHESIS_CONFIG = """
+[checks.positive_data_acceptance]
+expected-statuses = ["2xx", "422", "503"]
+
+[checks.not_a_server_error]
+expected-statuses = ["2xx", "3xx", "4xx", "503"]
+"""
+
+
 def test_schemathesis_finds_no_server_error(live_server: LiveServer, tmp_path: Path) -> None:
-    """Schemathesis (seeded, bounded) against the live OpenAPI document: no 500, responses conform."""
+    """Schemathesis (seeded, bounded) against the live OpenAPI document, every check, positive and
+    negative data: no 500, responses conform, schema-valid requests are never refused as invalid
+    (issue 11, item 7) and schema-invalid ones always are."""
+    config = tmp_path / "schemathesis.toml"
+    config.write_text(SCHEMATHESIS_CONFIG, encoding="utf-8")
+    env = {**os.environ, "SCHEMATHESIS_HOOKS": str(Path(__file__).with_name("schemathesis_hooks.py"))}
     run = subprocess.run(
         [
             str(BIN / "schemathesis"),
+            "--config-file",
+            str(config),
             "run",
             f"{live_server.base_url}/openapi.json",
             "--checks",
-            "not_a_server_error,response_schema_conformance,content_type_conformance,status_code_conformance",
+            "all",
+            "--mode",
+            "all",
             "--phases",
             "examples,coverage,fuzzing",
             "--max-examples",
-            "40",
+            "100",
             "--seed",
             "20240601",
             "--workers",
@@ -98,17 +119,19 @@ def test_schemathesis_finds_no_server_error(live_server: LiveServer, tmp_path: P
             "--request-timeout",
             "60",
             "--no-shrink",
-            # The figure endpoint (images, matplotlib) is tested with the figures; it is slow to fuzz.
+            # The figure endpoint takes the same body as /v1/plan (its schema is the same PlanRequest);
+            # drawing is slow to fuzz and is tested with the figures.
             "--exclude-path",
             "/v1/plan/figure",
         ],
         capture_output=True,
         text=True,
         cwd=tmp_path,
+        env=env,
         timeout=600,
     )
     assert run.returncode == 0, run.stdout[-8000:] + run.stderr[-4000:]
-    assert "passed" in run.stdout
+    assert "passed" in run.stdout and "positive_data_is_not_invalid" not in run.stdout
 
 
 def _comparable(body: dict[str, Any]) -> dict[str, Any]:
