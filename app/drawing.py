@@ -1,7 +1,7 @@
 """From a plan request to its figures: the request mapped to a solver call, the result drawn.
 
-The same road as ``POST /v1/plan`` (the request model, :mod:`app.mapping`'s converters and its
-problem details), except that the solver's own :class:`~solver.PlanResult` and
+The same road as ``POST /v1/plan`` (the request model, :mod:`app.convert`'s converters and
+:mod:`app.refusals`' problem details), except that the solver's own :class:`~solver.PlanResult` and
 :class:`~solver.FeasibilityReport` are kept, because the figures are drawn from them. Used by
 ``POST /v1/plan/figure`` and by the CLI's ``--figures``.
 """
@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import solver
-from app import mapping
+from app import convert
+from app.refusals import plan_problem
 from figures import FigureKind, ImageFormat, draw_bytes, save_figures
 from schemas import PlanRequest
 
@@ -35,7 +36,7 @@ class Solved:
         try:
             return solver.feasibility(self.system, self.start, self.goal, self.window, settings)
         except solver.InputError as error:
-            raise mapping.input_problem(error) from None
+            raise convert.input_problem(error) from None
 
 
 def solve(request: PlanRequest, settings: solver.SolverSettings | None = None) -> Solved:
@@ -44,11 +45,11 @@ def solve(request: PlanRequest, settings: solver.SolverSettings | None = None) -
     A refused plan is returned (``result.success`` False), not raised: the feasibility map of a
     refused request can still be drawn.
     """
-    result = mapping.solve_plan(request, settings)
-    system = mapping.to_system(request.system)
-    start = mapping.to_start(request.start)
-    goal, window = mapping.to_goal(request.goal)
-    limits = mapping.to_limits(request.limits)
+    result = convert.solve_plan(request, settings)
+    system = convert.to_system(request.system)
+    start = convert.to_start(request.start)
+    goal, window = convert.to_goal(request.goal)
+    limits = convert.to_limits(request.limits)
     return Solved(system, start, goal, window, limits, result)
 
 
@@ -69,7 +70,7 @@ def figure_bytes(
         report = solved.report(settings)
         return draw_bytes(kind, fmt, system=solved.system, result=result, report=report)
     if not result.success:
-        raise mapping.plan_problem(result, request.method, request.objective)
+        raise plan_problem(result, request)
     return draw_bytes(kind, fmt, system=solved.system, result=result, limits=solved.limits)
 
 

@@ -119,3 +119,37 @@ def test_request_wall_clock_limit_gives_503(monkeypatch: pytest.MonkeyPatch) -> 
         t0 = time.perf_counter()
         problem(tc.post("/v1/plan", json=A), 503, "solver_timeout")
         assert time.perf_counter() - t0 < 0.9
+
+
+def _fields(out: dict[str, Any]) -> list[str]:
+    return [e["field"] for e in out.get("errors", [])]
+
+
+def test_refusals_name_the_field_that_causes_them(client: httpx.Client) -> None:
+    """A refusal caused by one field names it in errors: the goal's attitude (fixed or a window) for
+    outside_physical_bounds and no_single_step_solution, the limits for limits_infeasible."""
+    out = problem(client.post("/v1/plan", json=with_goal_theta0(60.0)), 422, "outside_physical_bounds")
+    assert _fields(out) == ["goal.theta0_deg"]
+    assert out["errors"][0]["pointer"] == "/goal/theta0_deg" and out["errors"][0]["message"] == out["detail"]
+    windowed = copy.deepcopy(A)
+    del windowed["goal"]["theta0_deg"]
+    windowed["goal"]["theta0_window_deg"] = [100.0, 120.0]
+    out = problem(client.post("/v1/plan", json=windowed), 422, "outside_physical_bounds")
+    assert _fields(out) == ["goal.theta0_window_deg"]
+    out = problem(
+        client.post("/v1/plan", json=with_goal_theta0(33.0, method="single_step")),
+        422,
+        "no_single_step_solution",
+    )
+    assert _fields(out) == ["goal.theta0_deg"]
+    limited = {**A, "limits": {"torque_nm": [1e-3, 1e-3]}}
+    out = problem(client.post("/v1/plan", json=limited), 422, "limits_infeasible")
+    assert _fields(out) == ["limits.torque_nm"]
+
+
+def test_refusals_of_no_single_field_name_none(test_client: httpx.Client) -> None:
+    """q2 changes sign with a free final attitude: no single field is to blame, errors is absent."""
+    body = copy.deepcopy({**PLAN_EXAMPLES["three_step"]["value"], "method": "single_step"})
+    body["goal"]["theta0_deg"] = None
+    out = problem(test_client.post("/v1/plan", json=body), 422, "no_single_step_solution")
+    assert "errors" not in out

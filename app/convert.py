@@ -1,0 +1,151 @@
+"""Requests → solver calls: the API's schemas in the solver's terms (radians, SI), and back for errors.
+
+Degrees are converted to radians here and nowhere else; the solver's field names (``bodies[0].mass``)
+are mapped back to the API's (``system.bodies[0].mass_kg``) when the solver refuses an input.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+
+import solver
+from app.errors import ApiProblem, field_error
+from schemas import LimitsSpec, PlanRequest, SystemSpec
+from schemas.configuration import (
+    EndEffectorConfiguration,
+    GoalEndEffectorConfiguration,
+    GoalJointConfiguration,
+    JointConfiguration,
+)
+
+__all__ = [
+    "api_field",
+    "input_problem",
+    "solve_plan",
+    "to_goal",
+    "to_limits",
+    "to_start",
+    "to_system",
+]
+
+#: Solver field names → API field names (units in the names). Tuples expand into several path parts.
+_RENAMES: dict[str, tuple[str | int, ...]] = {
+    "mass": ("mass_kg",),
+    "inertia": ("inertia_kgm2",),
+    "l": ("l_m",),
+    "r": ("r_m",),
+    "theta0": ("theta0_deg",),
+    "theta1": ("theta1_deg",),
+    "theta2": ("theta2_deg",),
+    "x": ("end_effector_m", 0),
+    "y": ("end_effector_m", 1),
+    "end_effector": ("end_effector_m",),
+    "theta0_window": ("theta0_window_deg",),
+    "lo": (0,),
+    "hi": (1,),
+    "duration": ("duration_s",),
+    "torque": ("torque_nm",),
+    "joint_rate": ("joint_rate_deg_s",),
+}
+
+
+def api_field(error: solver.InputError, system_prefix: Sequence[str] = ("system",)) -> list[str | int]:
+    """The API path of the field a solver :class:`~solver.InputError` names.
+
+    ``bodies[...]`` lives under ``system_prefix``; an unreachable ``start``/``goal`` is its
+    ``end_effector_m``.
+    """
+    parts: list[str | int] = []
+    for name, index in re.findall(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]", error.field):
+        if index:
+            parts.append(int(index))
+        else:
+            parts.extend(_RENAMES.get(name, (name,)) if parts else (name,))
+    if parts[:1] == ["bodies"]:
+        parts = [*system_prefix, *parts]
+    if error.code == "unreachable_pose" and parts in (["start"], ["goal"]):
+        parts.append("end_effector_m")
+    return parts
+
+
+def input_problem(error: solver.InputError, system_prefix: Sequence[str] = ("system",)) -> ApiProblem:
+    """A 422 problem for an input the solver refused, naming the API field."""
+    path = api_field(error, system_prefix)
+    err = field_error(path, error.rule, error.code)
+    return ApiProblem(422, error.code, f"{err.field}: {error.rule}", errors=[err])
+
+
+def to_system(spec: SystemSpec, system_prefix: Sequence[str] = ("system",)) -> solver.System:
+    """The solver's :class:`~solver.System` for ``spec`` (its own checks raise a 422 problem)."""
+    try:
+        bodies = [solver.Body(b.mass_kg, b.inertia_kgm2, b.l_m, b.r_m) for b in spec.bodies]
+        return solver.System((bodies[0], bodies[1], bodies[2]))
+    except solver.InputError as error:
+        raise input_problem(error, system_prefix) from None
+
+
+def to_start(config: JointConfiguration | EndEffectorConfiguration) -> solver.Configuration:
+    """A start configuration in the solver's terms (radians)."""
+    r = math.radians
+    if isinstance(config, EndEffectorConfiguration):
+        x, y = config.end_effector_m
+        return solver.EndEffectorConfig(r(config.theta0_deg), x, y, config.elbow.sign)
+    return solver.JointConfig(r(config.theta0_deg), r(config.theta1_deg), r(config.theta2_deg))
+
+
+def to_goal(
+    config: GoalJointConfiguration | GoalEndEffectorConfiguration,
+) -> tuple[solver.Configuration, solver.AttitudeWindow | None]:
+    """A goal configuration and its attitude window (None: θ0_fin fixed; free: unbounded)."""
+    r = math.radians
+    window: solver.AttitudeWindow | None = None
+    if config.theta0_window_deg is not None:
+        lo, hi = config.theta0_window_deg
+        window = solver.AttitudeWindow(r(lo), r(hi))
+    elif config.theta0_deg is None:
+        window = solver.AttitudeWindow.free()
+    theta0 = r(config.theta0_deg) if config.theta0_deg is not None else 0.0
+    if isinstance(config, GoalEndEffectorConfiguration):
+        x, y = config.end_effector_m
+        return solver.EndEffectorConfig(theta0, x, y, config.elbow.sign), window
+    return solver.JointConfig(theta0, r(config.theta1_deg), r(config.theta2_deg)), window
+
+
+def to_limits(spec: LimitsSpec) -> solver.Limits:
+    """The solver's limits (rates in rad/s) for the request's ``limits``."""
+    torque = (spec.torque_nm[0], spec.torque_nm[1]) if spec.torque_nm else None
+    rate = (
+        (math.radians(spec.joint_rate_deg_s[0]), math.radians(spec.joint_rate_deg_s[1]))
+        if spec.joint_rate_deg_s
+        else None
+    )
+    return solver.Limits(torque=torque, joint_rate=rate)
+
+
+def solve_plan(request: PlanRequest, settings: solver.SolverSettings | None = None) -> solver.PlanResult:
+    """The solver's result for ``request`` (refusals included); input the solver refuses raises the
+    422 :class:`~app.errors.ApiProblem` naming the API field."""
+    system = to_system(request.system)
+    start = to_start(request.start)
+    goal, window = to_goal(request.goal)
+    try:
+        return solver.plan(
+            start,
+            goal,
+            system=system,
+            duration=request.duration_s,
+            objective=request.objective,
+            b4=request.b4,
+            method=request.method,
+            limits=to_limits(request.limits),
+            goal_attitude=window,
+            samples=request.samples,
+            settings=settings,
+            u_degree=request.u_degree,
+            w_extra=request.w_extra,
+            refine=request.refine,
+        )
+    except solver.InputError as error:
+        raise input_problem(error) from None
