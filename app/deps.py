@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from typing import Annotated
 
 from fastapi import Depends, Request
@@ -26,8 +27,9 @@ def get_pool(request: Request) -> SolverPool:
 
 
 def get_solver_settings(settings: Annotated[Settings, Depends(get_settings)]) -> SolverSettings:
-    """The solver options implied by the settings."""
-    return settings.solver_settings()
+    """The solver options implied by the settings, with this request's deadline: its arrival plus
+    ``request_timeout_s``; every stage of its work checks it."""
+    return settings.solver_settings(deadline=time.monotonic() + settings.request_timeout_s)
 
 
 SettingsDep = Annotated[Settings, Depends(get_settings)]

@@ -13,11 +13,16 @@ from pathlib import Path
 
 import solver
 from app import convert
+from app.pool import check_deadline
 from app.refusals import plan_problem
 from figures import FigureKind, ImageFormat, draw_bytes, save_figures
 from schemas import PlanRequest
 
-__all__ = ["Solved", "figure_bytes", "solve", "write_figures"]
+__all__ = ["FIGURE_SAMPLES", "Solved", "figure_bytes", "solve", "write_figures"]
+
+#: Most trajectory samples a figure is drawn from: more than a figure's pixels can show, and a bound on
+#: the drawing's work whatever ``samples`` the request asks for.
+FIGURE_SAMPLES = 2001
 
 
 @dataclass(frozen=True)
@@ -62,15 +67,22 @@ def figure_bytes(
     """The figure ``kind`` of ``request`` as PNG or SVG bytes.
 
     The motion kinds of a refused plan raise the problem ``/v1/plan`` would answer; the feasibility
-    map is drawn for refused plans too (without a chosen point).
+    map is drawn for refused plans too (without a chosen point). The plan is sampled at most
+    :data:`FIGURE_SAMPLES` times; the request's deadline (``settings.deadline``) is checked between
+    the stages (solve → report → draw): past it, the 503 problem is raised and nothing more is done.
     """
+    if request.samples > FIGURE_SAMPLES:
+        request = request.model_copy(update={"samples": FIGURE_SAMPLES})
     solved = solve(request, settings)
     result = solved.result
     if kind is FigureKind.FEASIBILITY:
+        check_deadline(settings, "the feasibility map")
         report = solved.report(settings)
+        check_deadline(settings, "drawing")
         return draw_bytes(kind, fmt, system=solved.system, result=result, report=report)
     if not result.success:
         raise plan_problem(result, request)
+    check_deadline(settings, "drawing")
     return draw_bytes(kind, fmt, system=solved.system, result=result, limits=solved.limits)
 
 

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 import solver
 from app.convert import api_field, input_problem, solve_plan, to_goal, to_limits, to_start, to_system
 from app.errors import field_error
+from app.pool import check_deadline
 from app.refusals import plan_problem
 from app.responses import feasibility_response, plan_response, unreachable_response
 from app.responses import system_response as _system_response
@@ -42,6 +43,7 @@ def plan(request: PlanRequest, settings: solver.SolverSettings | None = None) ->
     result = solve_plan(request, settings)
     if not result.success:
         raise plan_problem(result, request)
+    check_deadline(settings, "building the answer")
     return plan_response(result)
 
 

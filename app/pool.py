@@ -1,7 +1,9 @@
 """The worker threads that run solves, so that the event loop keeps answering (``/healthz``) meanwhile.
 
 A fixed set of threads keeps the solver's per-thread caches (the feasibility LPs) warm; a wall-clock
-limit per request turns a solve that takes too long into 503 ``solver_timeout``.
+limit per request turns a solve that takes too long into 503 ``solver_timeout``. Work whose answer
+nobody will read stops: a call still queued at its deadline does not start, and the stages of a
+request check its deadline (:func:`check_deadline`, with ``SolverSettings.deadline``).
 """
 
 from __future__ import annotations
@@ -9,18 +11,32 @@ from __future__ import annotations
 import asyncio
 import logging
 import threading
+import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import ParamSpec, TypeVar
 
 from app.errors import ApiProblem
+from solver import SolverSettings
 
-__all__ = ["SolverPool"]
+__all__ = ["SolverPool", "check_deadline", "past_deadline"]
 
 P = ParamSpec("P")
 T = TypeVar("T")
 
 logger = logging.getLogger("ffplan.app")
+
+
+def past_deadline(what: str) -> ApiProblem:
+    """The 503 answer to a request whose time limit passed before ``what``."""
+    return ApiProblem(503, "solver_timeout", f"the request's time limit passed before {what}")
+
+
+def check_deadline(settings: SolverSettings | None, before: str) -> None:
+    """Raise the 503 :func:`past_deadline` problem when the request's deadline has passed."""
+    deadline = settings.deadline if settings is not None else None
+    if deadline is not None and time.monotonic() > deadline:
+        raise past_deadline(before)
 
 
 class SolverPool:
@@ -49,8 +65,17 @@ class SolverPool:
             executor.shutdown(wait=False, cancel_futures=True)
 
     async def run(self, fn: Callable[P, T], *args: P.args, **kwargs: P.kwargs) -> T:
-        """``fn(*args, **kwargs)`` in a worker thread; 503 ``solver_timeout`` past the wall-clock limit."""
-        future = self.executor().submit(fn, *args, **kwargs)
+        """``fn(*args, **kwargs)`` in a worker thread; 503 ``solver_timeout`` past the wall-clock limit
+        (and a call that waited in the queue until then does not start)."""
+        deadline = time.monotonic() + self.timeout_s
+
+        def task() -> T:
+            """The call, unless nobody waits for its answer any more."""
+            if time.monotonic() > deadline:
+                raise past_deadline("its solve started")
+            return fn(*args, **kwargs)
+
+        future = self.executor().submit(task)
         try:
             return await asyncio.wait_for(asyncio.wrap_future(future), self.timeout_s)
         except TimeoutError:

@@ -64,6 +64,7 @@ class Settings(BaseSettings):
         default="info", description="uvicorn's log level."
     )
 
-    def solver_settings(self) -> SolverSettings:
-        """The solver options these settings imply (the time limit of each solve)."""
-        return SolverSettings(max_cpu_time=self.solver_time_limit_s)
+    def solver_settings(self, deadline: float | None = None) -> SolverSettings:
+        """The solver options these settings imply: the CPU time limit of each solve and, for a request,
+        its ``deadline`` (a ``time.monotonic()`` instant bounding all of its work)."""
+        return SolverSettings(max_cpu_time=self.solver_time_limit_s, deadline=deadline)

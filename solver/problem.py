@@ -91,6 +91,8 @@ class SolverSettings:
     max_iter: int = 200
     max_cpu_time: float = 2.0
     tol: float = 1e-10
+    #: time.monotonic() instant by which the whole request's work must end (None: no deadline).
+    deadline: float | None = None
 
     def __post_init__(self) -> None:
         rules = [

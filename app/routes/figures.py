@@ -62,6 +62,7 @@ async def plan_figure(
     """Plan the request (the same body as ``POST /v1/plan``) and draw one figure of it.
 
     A refused plan is the same 422 problem as ``/v1/plan`` gives, except for ``kind=feasibility``,
-    which draws the map of a refused request too.
+    which draws the map of a refused request too. The figure is drawn from at most 2001 samples of the
+    plan; the request's time limit bounds solve and drawing together (503 ``solver_timeout``).
     """
     return await pool.run(_figure, request, kind, fmt, settings)
