@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
@@ -91,8 +91,9 @@ class SolverSettings:
     max_iter: int = 200
     max_cpu_time: float = 2.0
     tol: float = 1e-10
-    #: time.monotonic() instant by which the whole request's work must end (None: no deadline).
-    deadline: float | None = None
+    #: time.monotonic() instant by which the whole request's work must end (None: no deadline); not part
+    #: of equality or hash, so that the NLP caches keyed by settings are shared across requests.
+    deadline: float | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         rules = [

@@ -57,3 +57,14 @@ def test_cheap_request_after_timed_out_figures_is_answered(hurried_server: LiveS
             cheap = client.post("/v1/feasibility", json=CHEAP)
             assert cheap.status_code == 200, (trial, cheap.text)
             assert FeasibilityResponse.model_validate_json(cheap.content).verdict == "single_step"
+
+
+def test_deadline_does_not_split_the_solver_caches() -> None:
+    """Requests differ in their deadline only: their solver settings compare and hash equal, so the
+    NLPs cached by settings are built once, not once per request."""
+    from app.settings import Settings
+
+    settings = Settings(warmup=False)
+    first, second = settings.solver_settings(deadline=1.0), settings.solver_settings(deadline=2.0)
+    assert first == second and hash(first) == hash(second)
+    assert (first.deadline, second.deadline) == (1.0, 2.0)
