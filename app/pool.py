@@ -77,7 +77,8 @@ class SolverPool:
 
         future = self.executor().submit(task)
         try:
-            return await asyncio.wait_for(asyncio.wrap_future(future), self.timeout_s)
+            async with asyncio.timeout(self.timeout_s):  # no extra task, unlike asyncio.wait_for
+                return await asyncio.wrap_future(future)
         except TimeoutError:
             future.cancel()
             raise ApiProblem(

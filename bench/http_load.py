@@ -5,7 +5,10 @@ Starts ``python -m app`` on a free 127.0.0.1 port, then for ``/v1/feasibility`` 
 
 - in-process latency: the solver call alone (``core``) and the service's whole path without HTTP
   (``service``: validate the JSON body, solve, build and serialise the answer);
-- sequential HTTP latency over one keep-alive connection (p50, p99) and the overhead over ``core``;
+- sequential HTTP latency over one keep-alive connection (p50, p99) and the overhead over ``core``,
+  with two clients: httpx (what a Python user runs; about 0.6 ms of the latency is httpx itself) and a
+  minimal HTTP/1.1 client on a raw socket (``raw``: what the server adds, the client's cost aside);
+- the floor: ``GET /healthz`` over the raw socket (uvicorn, Starlette and loopback, no work);
 - throughput: a fixed number of requests from ``--concurrency`` concurrent connections (requests/s, p50,
   p99).
 
@@ -111,13 +114,50 @@ def start_server(threads: int, workers: int) -> tuple[subprocess.Popen[bytes], s
     raise RuntimeError("the server did not start")
 
 
-def interleaved(case: dict[str, Any], base: str, count: int) -> dict[str, list[float]]:
-    """``count`` rounds of: the solver call, the in-process service call, one HTTP request (keep-alive).
+class RawClient:
+    """A minimal HTTP/1.1 keep-alive client on one socket (TCP_NODELAY): sends a request, reads the
+    whole answer (Content-Length framed), raises on a status other than 200."""
 
-    Interleaving makes the three see the same machine state, so that their difference is the HTTP
+    def __init__(self, base: str) -> None:
+        host, port = base.removeprefix("http://").split(":")
+        self.sock = socket.create_connection((host, int(port)))
+        self.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+
+    def request(self, method: str, path: str, body: bytes = b"") -> bytes:
+        """The body of the answer to ``method path`` with the JSON ``body``."""
+        head = f"{method} {path} HTTP/1.1\r\nHost: bench\r\n"
+        if body:
+            head += f"Content-Type: application/json\r\nContent-Length: {len(body)}\r\n"
+        self.sock.sendall(head.encode() + b"\r\n" + body)
+        buffer = b""
+        while b"\r\n\r\n" not in buffer:
+            buffer += self.sock.recv(65536)
+        header, rest = buffer.split(b"\r\n\r\n", 1)
+        lines = header.split(b"\r\n")
+        if not lines[0].startswith(b"HTTP/1.1 200"):
+            raise RuntimeError(f"{path}: {lines[0]!r}")
+        length = next(
+            int(line.split(b":")[1]) for line in lines if line.lower().startswith(b"content-length:")
+        )
+        while len(rest) < length:
+            rest += self.sock.recv(65536)
+        return rest
+
+    def close(self) -> None:
+        """Close the socket."""
+        self.sock.close()
+
+
+def interleaved(case: dict[str, Any], base: str, count: int) -> dict[str, list[float]]:
+    """``count`` rounds of: the solver call, the in-process service call, one HTTP request with httpx,
+    one with the raw client and a raw ``GET /healthz`` (each on its own keep-alive connection).
+
+    Interleaving makes them see the same machine state, so that their difference is the HTTP
     overhead rather than drift between separate runs. Latencies in seconds.
     """
-    out: dict[str, list[float]] = {"core": [], "service": [], "http": []}
+    out: dict[str, list[float]] = {"core": [], "service": [], "http": [], "raw": [], "floor": []}
+    raw, floor = RawClient(base), RawClient(base)
+    payload = json.dumps(case["body"]).encode()
     with httpx.Client(base_url=base, timeout=60.0) as client:
 
         def call() -> None:
@@ -129,6 +169,8 @@ def interleaved(case: dict[str, Any], base: str, count: int) -> dict[str, list[f
             "core": case["core"],
             "service": case["service"],
             "http": call,
+            "raw": lambda: raw.request("POST", case["path"], payload),
+            "floor": lambda: floor.request("GET", "/healthz"),
         }
         for fn in calls.values():
             time_calls(fn, 0, warmup=5)
@@ -137,6 +179,8 @@ def interleaved(case: dict[str, Any], base: str, count: int) -> dict[str, list[f
                 t0 = time.perf_counter()
                 fn()
                 out[name].append(time.perf_counter() - t0)
+    raw.close()
+    floor.close()
     return out
 
 
@@ -254,6 +298,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             core = summary_ms(rounds["core"])
             service = summary_ms(rounds["service"])
             http_seq = summary_ms(rounds["http"])
+            raw_seq = summary_ms(rounds["raw"])
+            floor = summary_ms(rounds["floor"])
             paired = [h - c for h, c in zip(rounds["http"], rounds["core"], strict=True)]
             load = concurrent(base, case["path"], case["body"], args.requests, args.concurrency)
             results.append(
@@ -266,6 +312,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                     "http_overhead_p50_ms": http_seq["p50_ms"] - core["p50_ms"],
                     "http_overhead_paired_p50_ms": percentile(paired, 0.5) * 1000.0,
                     "http_overhead_over_service_p50_ms": http_seq["p50_ms"] - service["p50_ms"],
+                    "raw_sequential": raw_seq,
+                    "raw_overhead_p50_ms": raw_seq["p50_ms"] - core["p50_ms"],
+                    "healthz_floor": floor,
                     "http_concurrent": load,
                 }
             )
@@ -284,22 +333,28 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "settings": {k: v for k, v in vars(args).items() if k != "out"},
         "results": results,
     }
-    columns = ("core p50", "svc p50", "http p50", "http p99", "overhead", "req/s", "load p50", "load p99")
+    columns = (
+        "core p50", "svc p50", "http p50", "overhead", "raw p50", "raw over", "floor", "req/s", "load p50",
+        "load p99",
+    )  # fmt: skip
     print(f"{'call':44}" + "".join(f"{c:>10}" for c in columns))
     for r in results:
         values = (
             r["in_process_core"]["p50_ms"],
             r["in_process_service"]["p50_ms"],
             r["http_sequential"]["p50_ms"],
-            r["http_sequential"]["p99_ms"],
             r["http_overhead_p50_ms"],
+            r["raw_sequential"]["p50_ms"],
+            r["raw_overhead_p50_ms"],
+            r["healthz_floor"]["p50_ms"],
             r["http_concurrent"]["requests_per_s"],
             r["http_concurrent"]["p50_ms"],
             r["http_concurrent"]["p99_ms"],
         )
         print(f"{r['name']:44}" + "".join(f"{v:10.2f}" for v in values))
     print(
-        f"(milliseconds; overhead = http p50 - core p50; load: {args.requests} requests "
+        f"(milliseconds; overhead = http p50 - core p50 (httpx), raw over = raw p50 - core p50 (raw socket "
+        f"client), floor = raw GET /healthz; load: {args.requests} requests "
         f"from {args.concurrency} connections)"
     )
     args.out.mkdir(parents=True, exist_ok=True)

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Body
+from fastapi import APIRouter, Body, Request
 from fastapi.responses import Response
 
 from app import mapping
-from app.deps import PoolDep, SolverSettingsDep
+from app.deps import solve_context
 from app.openapi import problem_responses
 from app.routes._examples import as_examples
 from schemas import FeasibilityRequest, FeasibilityResponse
@@ -33,12 +33,12 @@ def _feasibility_json(request: FeasibilityRequest, settings: SolverSettings) -> 
 )
 async def feasibility(
     request: Annotated[FeasibilityRequest, Body(openapi_examples=as_examples(FEASIBILITY_EXAMPLES))],
-    pool: PoolDep,
-    settings: SolverSettingsDep,
+    http: Request,
 ) -> Response:
     """The bounds on the base rotation, what one smooth step can reach, and a verdict.
 
     An unreachable pose is an answer (``verdict: infeasible`` with a ``reason``), not an error. The
     linear programs run in a worker thread.
     """
+    pool, settings = solve_context(http)
     return await pool.run(_feasibility_json, request, settings)

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Body, Query
+from fastapi import APIRouter, Body, Query, Request
 from fastapi.responses import Response
 
 from app import drawing
-from app.deps import PoolDep, SolverSettingsDep
+from app.deps import solve_context
 from app.openapi import problem_responses
 from app.routes._examples import as_examples
 from figures import MEDIA_TYPES, FigureKind, ImageFormat
@@ -47,8 +47,7 @@ def _figure(request: PlanRequest, kind: FigureKind, fmt: ImageFormat, settings: 
 )
 async def plan_figure(
     request: Annotated[PlanRequest, Body(openapi_examples=as_examples(PLAN_EXAMPLES))],
-    pool: PoolDep,
-    settings: SolverSettingsDep,
+    http: Request,
     kind: Annotated[
         FigureKind,
         Query(
@@ -65,4 +64,5 @@ async def plan_figure(
     which draws the map of a refused request too. The figure is drawn from at most 2001 samples of the
     plan; the request's time limit bounds solve and drawing together (503 ``solver_timeout``).
     """
+    pool, settings = solve_context(http)
     return await pool.run(_figure, request, kind, fmt, settings)

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Body
+from fastapi import APIRouter, Body, Request
 from fastapi.responses import Response
 
 from app import mapping
-from app.deps import PoolDep, SolverSettingsDep
+from app.deps import solve_context
 from app.openapi import problem_responses
 from app.routes._examples import as_examples
 from schemas import PlanRequest, PlanResponse
@@ -33,8 +33,7 @@ def _plan_json(request: PlanRequest, settings: SolverSettings) -> Response:
 )
 async def plan(
     request: Annotated[PlanRequest, Body(openapi_examples=as_examples(PLAN_EXAMPLES))],
-    pool: PoolDep,
-    settings: SolverSettingsDep,
+    http: Request,
 ) -> Response:
     """Plan a smooth manoeuvre of the arm that brings base and arm from ``start`` to ``goal``.
 
@@ -43,4 +42,5 @@ async def plan(
     when ``method`` is ``single_step``, ``limits_infeasible``, ...); a solve over its time limit is a 503
     ``solver_timeout``. The solve runs in a worker thread.
     """
+    pool, settings = solve_context(http)
     return await pool.run(_plan_json, request, settings)
