@@ -24,7 +24,6 @@ from schemas import (
     DerivedConstants,
     FeasibilityResponse,
     PlanResponse,
-    RefinementOut,
     SegmentOut,
     SingleStepOut,
     SolverOut,
@@ -133,14 +132,6 @@ def _segments(trajectory: Trajectory) -> list[SegmentOut]:
     return out
 
 
-def _refinement(result: solver.PlanResult) -> RefinementOut | None:
-    """How a refinement ended, when the solver result says (core's refine reports it)."""
-    outcome = getattr(result, "refinement", None)
-    if outcome is None:
-        return None
-    return RefinementOut.model_construct(converged=bool(outcome.converged), message=str(outcome.message))
-
-
 def plan_response(result: solver.PlanResult) -> PlanResponse:
     """The 200 answer of a successful plan."""
     p = result.plan
@@ -171,7 +162,9 @@ def plan_response(result: solver.PlanResult) -> PlanResponse:
             iterations=int(stats.iterations),
             solve_time_ms=solve_ms,
         ),
-        refinement=_refinement(result),
+        # Filled from the solver result's refinement outcome once core's refine reports one (the
+        # attribute does not exist on this branch yet): RefinementOut(converged=..., message=...).
+        refinement=None,
     )
 
 

@@ -160,3 +160,23 @@ def test_valid_numbers_round_trip(theta: float, other: float, samples: int) -> N
     r = PlanRequest.model_validate(data)
     again = PlanRequest.model_validate_json(r.model_dump_json())
     assert again == r
+
+
+def test_segment_kinds_are_the_solvers() -> None:
+    """SegmentOut.kind is solver.SegmentKind: the document lists exactly the solver's kinds."""
+    from app.main import create_app
+    from app.settings import Settings
+    from solver import SegmentKind
+
+    components = create_app(Settings(warmup=False)).openapi()["components"]["schemas"]
+    assert components["SegmentKind"]["enum"] == [k.value for k in SegmentKind]
+    assert components["SegmentOut"]["properties"]["kind"]["$ref"].endswith("/SegmentKind")
+
+
+def test_plan_response_has_an_optional_refinement() -> None:
+    """refinement: {converged, message} or null (issue 11, item 6), absent from the required fields."""
+    from schemas import PlanResponse, RefinementOut
+
+    schema = PlanResponse.model_json_schema()
+    assert "refinement" in schema["properties"] and "refinement" not in schema["required"]
+    assert set(RefinementOut.model_fields) == {"converged", "message"}
