@@ -18,9 +18,19 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from app.errors import ApiProblem
 
-__all__ = ["BodySizeLimitMiddleware", "UnexpectedErrorMiddleware"]
+__all__ = ["BodySizeLimitMiddleware", "UnexpectedErrorMiddleware", "send_problem"]
 
 logger = logging.getLogger("ffplan.app")
+
+
+async def send_problem(scope: Scope, send: Send, problem: ApiProblem, *, close: bool = False) -> None:
+    """Send ``problem`` as a whole ``application/problem+json`` answer (``close``: and end the connection)."""
+    body = problem.to_model(scope.get("path")).model_dump_json(exclude_none=True).encode()
+    headers = [(b"content-type", b"application/problem+json"), (b"content-length", str(len(body)).encode())]
+    if close:
+        headers.append((b"connection", b"close"))
+    await send({"type": "http.response.start", "status": problem.status, "headers": headers})
+    await send({"type": "http.response.body", "body": body})
 
 
 class UnexpectedErrorMiddleware:
@@ -51,19 +61,8 @@ class UnexpectedErrorMiddleware:
                 raise
             problem = ApiProblem(
                 500, "internal_error", "the service failed to answer this request; the failure is logged"
-            ).to_model(scope.get("path"))
-            body = problem.model_dump_json(exclude_none=True).encode()
-            await send(
-                {
-                    "type": "http.response.start",
-                    "status": 500,
-                    "headers": [
-                        (b"content-type", b"application/problem+json"),
-                        (b"content-length", str(len(body)).encode()),
-                    ],
-                }
             )
-            await send({"type": "http.response.body", "body": body})
+            await send_problem(scope, send, problem)
 
 
 class BodySizeLimitMiddleware:
@@ -136,17 +135,5 @@ class BodySizeLimitMiddleware:
             "payload_too_large",
             f"{what}; the limit is {self.max_body_bytes} bytes",
             max_body_bytes=self.max_body_bytes,
-        ).to_model(scope.get("path"))
-        body = problem.model_dump_json(exclude_none=True).encode()
-        await send(
-            {
-                "type": "http.response.start",
-                "status": 413,
-                "headers": [
-                    (b"content-type", b"application/problem+json"),
-                    (b"content-length", str(len(body)).encode()),
-                    (b"connection", b"close"),
-                ],
-            }
         )
-        await send({"type": "http.response.body", "body": body})
+        await send_problem(scope, send, problem, close=True)
