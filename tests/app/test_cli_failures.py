@@ -12,6 +12,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+import pytest
+
+import solver
+from app.cli import main
 from schemas import PlanResponse
 from schemas.examples import PLAN_EXAMPLES
 from tests.app.test_cli import FFPLAN, ffplan
@@ -116,3 +120,32 @@ def test_batch_writes_out_as_the_answers_come(tmp_path: Path) -> None:
     answers = [json.loads(line) for line in out.read_text(encoding="utf-8").splitlines()]
     assert [(a["line"], a["status"]) for a in answers] == [(1, "ok"), (2, "refused")]
     assert "1 of 2 planned" in stdout
+
+
+def test_a_bug_is_one_line_and_exit_3(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """An unexpected exception (here a patched solver failing on one sample count) ends a single plan
+    with exit 3 and one line; in a batch it is that line's answer and the other lines still plan.
+    (In process, through app.cli.main, the console script's entry point, so that the solver can be
+    patched.)"""
+    original = solver.plan
+
+    def flaky(*args: Any, **kwargs: Any) -> solver.PlanResult:
+        """solver.plan, failing for 7 samples."""
+        if kwargs.get("samples") == 7:
+            raise ZeroDivisionError("a bug")
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(solver, "plan", flaky)
+    single = tmp_path / "seven.json"
+    single.write_text(json.dumps({**A_BODY, "samples": 7}), encoding="utf-8")
+    assert main(["plan", str(single)]) == 3
+    err = capsys.readouterr().err
+    assert "internal error: ZeroDivisionError: a bug" in err and "Traceback" not in err
+    batch = tmp_path / "batch.jsonl"
+    batch.write_text(f"{json.dumps({**A_BODY, 'samples': 7})}\n{json.dumps(A_BODY)}\n", encoding="utf-8")
+    out = tmp_path / "answers.jsonl"
+    assert main(["plan", "--batch", str(batch), "--out", str(out)]) == 3
+    answers = [json.loads(line) for line in out.read_text(encoding="utf-8").splitlines()]
+    assert [(a["status"], a.get("code")) for a in answers] == [("error", "internal_error"), ("ok", None)]
