@@ -2,23 +2,28 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import Field, Strict, ValidationError, model_validator
+from pydantic import ConfigDict, Field, Strict, ValidationError, model_validator
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
-from schemas._base import ApiModel, ResponseModel
+from schemas._base import ApiModel, Integer, ResponseModel
 from schemas.configuration import GoalConfiguration, StartConfiguration
 from schemas.system import TABLE1, SystemSpec
-from solver import Method, Objective
+from solver import Method, Objective, SegmentKind
 
 __all__ = [
+    "B4_LIMIT",
+    "JOINT_RATE_RANGE_DEG_S",
     "MAX_SAMPLES",
+    "PLAN_REQUEST_RULES",
+    "TORQUE_RANGE_NM",
     "BoundsDeg",
     "CertificateOut",
     "LimitsSpec",
     "PlanRequest",
     "PlanResponse",
+    "RefinementOut",
     "SegmentOut",
     "SolverOut",
     "TrajectoryOut",
@@ -27,8 +32,21 @@ __all__ = [
 #: Largest number of trajectory samples one request may ask for.
 MAX_SAMPLES = 20001
 
-Torque = Annotated[float, Strict(), Field(gt=0.0, le=1e9, allow_inf_nan=False)]
-Rate = Annotated[float, Strict(), Field(gt=0.0, le=1e6, allow_inf_nan=False)]
+#: Largest |b4| a request may give [kg m²/rad³]; /v1/feasibility reports b4 ranges clipped to it.
+B4_LIMIT = 1e9
+
+#: The physically meaningful torque limits [N m]: micro-newton-metres to mega-newton-metres. Beyond
+#: them, min_time durations leave floating point (1e-160 N m overflowed before this range).
+TORQUE_RANGE_NM = (1e-6, 1e6)
+#: The meaningful joint rate limits [deg/s].
+JOINT_RATE_RANGE_DEG_S = (1e-6, 1e5)
+
+Torque = Annotated[float, Strict(), Field(ge=TORQUE_RANGE_NM[0], le=TORQUE_RANGE_NM[1], allow_inf_nan=False)]
+Rate = Annotated[
+    float,
+    Strict(),
+    Field(ge=JOINT_RATE_RANGE_DEG_S[0], le=JOINT_RATE_RANGE_DEG_S[1], allow_inf_nan=False),
+]
 
 
 class LimitsSpec(ApiModel):
@@ -36,11 +54,13 @@ class LimitsSpec(ApiModel):
 
     torque_nm: Annotated[list[Torque], Field(min_length=2, max_length=2)] | None = Field(
         default=None,
-        description="Torque limits [|τ1|, |τ2|] [N m], each > 0; needed by objective min_time.",
+        description=f"Torque limits [|τ1|, |τ2|] [N m], each from {TORQUE_RANGE_NM[0]:g} to "
+        f"{TORQUE_RANGE_NM[1]:g}; needed by objective min_time.",
     )
     joint_rate_deg_s: Annotated[list[Rate], Field(min_length=2, max_length=2)] | None = Field(
         default=None,
-        description="Joint rate limits [|q̇1|, |q̇2|] [deg/s], each > 0.",
+        description=f"Joint rate limits [|q̇1|, |q̇2|] [deg/s], each from {JOINT_RATE_RANGE_DEG_S[0]:g} to "
+        f"{JOINT_RATE_RANGE_DEG_S[1]:g}.",
     )
 
 
@@ -50,8 +70,47 @@ def _error(loc: tuple[str, ...], kind: str, message: str, value: object) -> Vali
     )
 
 
+def _objective_is(name: str) -> dict[str, Any]:
+    return {"required": ["objective"], "properties": {"objective": {"const": name}}}
+
+
+#: The rules joining a plan request's fields, in JSON Schema (PlanRequest._objective_needs enforces them):
+#: fixed_b4 needs a number b4 and the paper's family, other objectives leave b4 null; refine needs
+#: min_torque_squared; min_time needs limits.torque_nm.
+PLAN_REQUEST_RULES: list[dict[str, Any]] = [
+    {
+        "if": _objective_is(Objective.FIXED_B4.value),
+        "then": {
+            "required": ["b4"],
+            "properties": {"b4": {"type": "number"}, "u_degree": {"const": 4}, "w_extra": {"const": 0}},
+        },
+        "else": {"properties": {"b4": {"type": "null"}}},
+    },
+    {
+        "if": {"required": ["refine"], "properties": {"refine": {"const": True}}},
+        "then": _objective_is(Objective.MIN_TORQUE_SQUARED.value),
+    },
+    {
+        "if": _objective_is(Objective.MIN_TIME.value),
+        "then": {
+            "required": ["limits"],
+            "properties": {
+                "limits": {"required": ["torque_nm"], "properties": {"torque_nm": {"type": "array"}}}
+            },
+        },
+    },
+]
+
+
 class PlanRequest(ApiModel):
-    """A planning request: from ``start`` to ``goal`` in ``duration_s`` seconds."""
+    """A planning request: from ``start`` to ``goal`` in ``duration_s`` seconds.
+
+    Cross-field rules (also in the document, as ``allOf`` of if/then): objective fixed_b4 needs b4 (and
+    u_degree 4, w_extra 0), the other objectives leave b4 null; refine needs min_torque_squared;
+    min_time needs limits.torque_nm.
+    """
+
+    model_config = ConfigDict(json_schema_extra=lambda schema: schema.update(allOf=PLAN_REQUEST_RULES))
 
     system: SystemSpec = Field(default=TABLE1, description="The robot; default: the paper's Table 1 system.")
     start: StartConfiguration = Field(description="Start configuration (joint or end-effector form).")
@@ -74,31 +133,31 @@ class PlanRequest(ApiModel):
     )
     b4: Annotated[float, Strict()] | None = Field(
         default=None,
-        ge=-1e9,
-        le=1e9,
+        ge=-B4_LIMIT,
+        le=B4_LIMIT,
         allow_inf_nan=False,
-        description="Leading coefficient b4 of the quartic u(w) [kg m²/rad³, w in rad]; required by, "
-        "and only allowed with, objective fixed_b4.",
+        description=f"Leading coefficient b4 of the quartic u(w) [kg m²/rad³, w in rad], |b4| <= "
+        f"{B4_LIMIT:g}; required by, and only allowed with, objective fixed_b4.",
     )
     method: Method = Field(
         default=Method.AUTO,
         description="auto (single step, else three steps), single_step (only one smooth step) or three_step.",
     )
     limits: LimitsSpec = Field(default=LimitsSpec(), description="Actuator limits.")
-    samples: Annotated[int, Strict()] = Field(
+    samples: Integer = Field(
         default=201,
         ge=2,
         le=MAX_SAMPLES,
         description=f"Number of evenly spaced trajectory samples returned, 2 to {MAX_SAMPLES}.",
     )
-    u_degree: Annotated[int, Strict()] = Field(
+    u_degree: Integer = Field(
         default=4,
         ge=4,
         le=8,
         description="Degree n of the polynomial u(w) of a single step, 4 to 8 (n − 3 free coefficients); "
         "4 is the paper's quartic.",
     )
-    w_extra: Annotated[int, Strict()] = Field(
+    w_extra: Integer = Field(
         default=0,
         ge=0,
         le=4,
@@ -158,9 +217,10 @@ class CertificateOut(ResponseModel):
 class SegmentOut(ResponseModel):
     """One rest-to-rest step of the manoeuvre."""
 
-    kind: Literal["quartic", "locked_elbow", "elbow", "polynomial", "collocation"] = Field(
+    kind: SegmentKind = Field(
         description="quartic: the paper's smooth step; locked_elbow: q2 held at q2* while θ1 moves; "
-        "elbow: θ1 held while q2 moves."
+        "elbow: θ1 held while q2 moves; polynomial: a step of a richer family (u_degree, w_extra); "
+        "collocation: a refined step."
     )
     start_s: float = Field(description="Start time of the step [s].")
     duration_s: float = Field(description="Duration of the step [s].")
@@ -198,6 +258,16 @@ class SolverOut(ResponseModel):
     solve_time_ms: float = Field(description="Solver wall time [ms].")
 
 
+class RefinementOut(ResponseModel):
+    """How the refinement (``refine: true``) ended."""
+
+    converged: bool = Field(
+        description="True when the collocation converged (the plan is refined); false: the plan is the "
+        "unrefined polynomial one."
+    )
+    message: str = Field(description="The refinement's outcome, readable.")
+
+
 class PlanResponse(ResponseModel):
     """A planned manoeuvre (status ok). Refusals are problem details (422/503), never a 200."""
 
@@ -224,3 +294,7 @@ class PlanResponse(ResponseModel):
     peak_joint_rate_deg_s: list[float] = Field(description="Peak [|q̇1|, |q̇2|] [deg/s].")
     trajectory: TrajectoryOut = Field(description="The sampled motion.")
     solver: SolverOut = Field(description="Solver statistics.")
+    refinement: RefinementOut | None = Field(
+        default=None,
+        description="For refine: true, whether the refinement converged; null when no refinement was asked.",
+    )
