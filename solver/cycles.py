@@ -101,25 +101,27 @@ def design_cycles(
     q_plus, q_minus = (rng.q2_cos_min, rng.q2_cos_max) if sign > 0 else (rng.q2_cos_max, rng.q2_cos_min)
     order = ((q_plus, 1.0), (q_minus, -1.0)) if plus_first else ((q_minus, -1.0), (q_plus, 1.0))
     steps: list[Segment] = []
-    theta0, q2 = start.theta0, start.q2
+    theta0, theta1, q2 = start.theta0, start.theta1, start.q2
     rotations = []
 
     def elbow(q_to: float) -> None:
         nonlocal theta0, q2
         if abs(q_to - q2) > STEP_TOL:
-            steps.append(ElbowSegment(k, theta0, start.theta1, q2, q_to, 1.0))
+            steps.append(ElbowSegment(k, theta0, theta1, q2, q_to, 1.0))
             theta0, q2 = steps[-1].theta0_end, q_to
 
     for delta in sweeps:
         if delta <= 0.0:
             continue
         loop = 0.0
-        for q_held, direction in order:
+        for i, (q_held, direction) in enumerate(order):
             elbow(q_held)
-            sweep = LockedElbowSegment(k, theta0, start.theta1, direction * delta, q_held, 1.0)
+            sweep = LockedElbowSegment(k, theta0, theta1, direction * delta, q_held, 1.0)
             loop += sweep.theta0_end - theta0
             steps.append(sweep)
             theta0 = sweep.theta0_end
+            # back where the cycle began exactly (no drift of θ1 over many cycles)
+            theta1 = theta1 + direction * delta if i == 0 else start.theta1
         rotations.append(loop)
     final = _final_approach(system, JointConfig(theta0, start.theta1, start.theta1 + q2), q2, goal, rng)
     if final is None:

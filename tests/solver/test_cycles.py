@@ -71,11 +71,22 @@ def _tuple(j: JointConfig) -> tuple[float, float, float]:
     return (j.theta0, j.theta1, j.theta2)
 
 
+def assert_continuous(plan: Plan) -> None:
+    """Each step starts where the previous one ended (angles within 1e-12 rad), at rest."""
+    traj = plan.trajectory
+    for t in traj.starts[1:]:
+        before, after = traj.evaluate(np.array([t - 1e-13 * max(1.0, t)])), traj.evaluate(np.array([t]))
+        for name in ("theta0", "theta1", "theta2", "q2"):
+            assert abs(float(getattr(before, name)[0] - getattr(after, name)[0])) <= 1e-9, (name, t)
+        assert abs(float(after.d_theta1[0])) <= 1e-9 and abs(float(after.d_q2[0])) <= 1e-9
+
+
 def assert_plan_checks(plan: Plan, ref: Ref, start: JointConfig, goal: JointConfig) -> None:
     """The suite's independent checks on the whole manoeuvre: boundary conditions and rest, end effector
     from eq. (4), θ0(t) against solve_ivp of the momentum equation (1e-6 rad), torques against the
     finite-difference Euler–Lagrange equations, the certificate, and θ1 never beyond the sweep cap."""
     assert_finite_samples(plan)
+    assert_continuous(plan)
     assert_boundary_conditions(plan, ref, _tuple(start), _tuple(goal), ee_tol=1e-7)
     assert abs(plan.goal.theta0 - goal.theta0) <= 1e-7
     assert_momentum_zero(plan, ref)
@@ -249,17 +260,17 @@ def _scan_time(start: JointConfig, goal: JointConfig, sweeps: list[float], plus_
     k = System.table1().coefficients
     q_plus, q_minus = math.pi, 0.0  # sweep forward folded, back stretched: the base turns positively
     order = [(q_plus, 1.0), (q_minus, -1.0)] if plus_first else [(q_minus, -1.0), (q_plus, 1.0)]
-    theta0, q2, total = start.theta0, _q2(start), 0.0
+    theta0, theta1, q2, total = start.theta0, start.theta1, _q2(start), 0.0
     for delta in sweeps:
         for q_held, direction in order:
             steps: list[Segment] = []
             if q2 != q_held:
-                steps.append(ElbowSegment(k, theta0, start.theta1, q2, q_held, 1.0))
-            steps.append(LockedElbowSegment(k, steps[-1].theta0_end if steps else theta0, start.theta1,
+                steps.append(ElbowSegment(k, theta0, theta1, q2, q_held, 1.0))
+            steps.append(LockedElbowSegment(k, steps[-1].theta0_end if steps else theta0, theta1,
                                             direction * delta, q_held, 1.0))  # fmt: skip
             for seg in steps:
                 total += Trajectory((seg,)).shortest_duration(TORQUE, None)
-            theta0, q2 = steps[-1].theta0_end, q_held
+            theta0, theta1, q2 = steps[-1].theta0_end, theta1 + direction * delta, q_held
     final = solver.plan(
         _mid(theta0, start.theta1, q2), goal, method=Method.THREE_STEP, objective=Objective.MIN_TIME,
         limits=Limits(torque=TORQUE), samples=11, allow_cycles=False,
@@ -336,6 +347,7 @@ def test_random_multi_step_plans_reach_their_goals_with_the_least_cycles(
     scale = max(1.0, (ref.alpha1 + ref.alpha2 + 2 * ref.alpha3) / ref.alpha0, abs(goal.theta0))
     assert abs(plan.goal.theta0 - goal.theta0) <= 1e-9 * scale
     assert_boundary_conditions(plan, ref, _tuple(start), _tuple(goal), theta0_scale=scale)
+    assert_continuous(plan)
     assert_momentum_quadrature(plan, ref, tol=1e-6 + 1e-9 * scale)
     xe, ye = end_effector(ref, *_tuple(goal))
     assert abs(plan.samples.x_e[-1] - xe) <= 1e-7 * max(1.0, scale) and abs(plan.samples.y_e[-1] - ye) <= 1e-6
