@@ -75,10 +75,10 @@ class CycleOptions(ApiModel):
     )
     max_sweep_deg: Annotated[float, Strict()] = Field(
         default=180.0,
-        gt=0.0,
+        ge=0.001,
         le=360.0,
         allow_inf_nan=False,
-        description="Largest travel of θ1 in any one step of a multi-cycle manoeuvre [deg], > 0 and <= 360; "
+        description="Largest travel of θ1 in any one step of a multi-cycle manoeuvre [deg], 0.001 to 360; "
         "bounds the rotation per cycle.",
     )
     attitude: Literal["angle", "orientation"] = Field(

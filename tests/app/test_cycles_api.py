@@ -124,6 +124,7 @@ def test_feasibility_verdict_multi_step(client: httpx.Client) -> None:
     ("extra", "field"),
     [
         ({"max_sweep_deg": 0.0}, "max_sweep_deg"),
+        ({"max_sweep_deg": 5e-324}, "max_sweep_deg"),
         ({"max_sweep_deg": 361.0}, "max_sweep_deg"),
         ({"max_sweep_deg": "90"}, "max_sweep_deg"),
         ({"allow_cycles": "yes"}, "allow_cycles"),
