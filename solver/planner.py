@@ -204,6 +204,23 @@ class PlanningProblem:
             fixed_b4=self.b4,
             settings=self.settings,
         )
+        if not self.shape.is_paper and outcome.status is not PlanStatus.SOLVER_TIMEOUT:
+            # A richer family, warm-started from the paper family's optimum, or from the LP centre when
+            # the paper family has none (e.g. under limits only the richer family meets).
+            b4_warm, theta_warm = (
+                (outcome.b4, outcome.theta0_final) if outcome.status is PlanStatus.OK else feas.centre
+            )
+            family = optimise_family(
+                problem,
+                self.shape,
+                objective=self.objective,
+                warm=FamilyStart.from_b4(problem, b4_warm, theta_warm),
+                limits=self.limits,
+                duration=self.duration,
+                window=self.goal_attitude,
+                settings=self.settings,
+            )
+            return self._check_limits(build_family_plan(problem, family, self.samples, bounds))
         if outcome.status is not PlanStatus.OK:
             return PlanResult(
                 outcome.status,
@@ -212,18 +229,6 @@ class PlanningProblem:
                 certificate=outcome.certificate,
                 solver=outcome.stats,
             )
-        if not self.shape.is_paper:  # a richer family, warm-started from the paper family's optimum
-            family = optimise_family(
-                problem,
-                self.shape,
-                objective=self.objective,
-                warm=FamilyStart.from_b4(problem, outcome.b4, outcome.theta0_final),
-                limits=self.limits,
-                duration=self.duration,
-                window=self.goal_attitude,
-                settings=self.settings,
-            )
-            return self._check_limits(build_family_plan(problem, family, self.samples, bounds))
         result = problem.build(outcome.b4, outcome.theta0_final, outcome.duration, self.samples, bounds)
         result = PlanResult(
             result.status, result.message, bounds, result.plan, result.certificate, outcome.stats
