@@ -29,10 +29,8 @@ applied to CasADi expressions. The paper's family itself (n = 4, k = 0) is left 
 from __future__ import annotations
 
 import math
-import threading
-import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Any
 
@@ -41,19 +39,19 @@ import numpy as np
 import numpy.typing as npt
 from numpy.polynomial import polynomial as npoly
 
-from solver.bounds import BaseRotationBounds, base_rotation_bounds
+from solver.bounds import BaseRotationBounds
 from solver.certificate import Certificate
 from solver.dynamics import arm_loads, elbow_rates
 from solver.errors import InputError
-from solver.feasibility import single_step_range
-from solver.kinematics import Configuration, JointConfig, resolve_endpoints
-from solver.model import Coefficients, System
+from solver.kinematics import JointConfig
+from solver.model import Coefficients
 from solver.motion import Motion, motion_from_paths
-from solver.optimise import OptimiseOutcome, optimise_single_step, peak_grid
+from solver.nlp import Nlp, Run, cached, plan_status, solver_builds
+from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
-from solver.segments import SegmentKind, Trajectory
-from solver.single_step import SingleStepProblem, check_duration, check_samples
+from solver.segments import Segment, SegmentKind, Trajectory
+from solver.single_step import SingleStepProblem
 
 __all__ = [
     "U_DEGREES",
@@ -68,8 +66,6 @@ __all__ = [
     "dense_cost",
     "family_solver_builds",
     "optimise_family",
-    "paper_outcome",
-    "plan_family",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -584,7 +580,7 @@ class FamilyOutcome:
         return FamilySegment(self.path, self.duration, self.theta0_final, q2_start, q2_end)
 
 
-def dense_cost(segment: FamilySegment, objective: Objective, limits: Limits) -> float:
+def dense_cost(segment: Segment, objective: Objective, limits: Limits) -> float:
     """The objective of ``segment`` on the core's dense grid (see :attr:`FamilyOutcome.cost`)."""
     trajectory = Trajectory((segment,))
     if objective is Objective.MIN_TORQUE_SQUARED:
@@ -628,7 +624,6 @@ class _Nlp:
 
     def __init__(self, key: _Structure, settings: SolverSettings) -> None:
         self.key = key
-        self.lock = threading.Lock()
         shape = key.shape
         self.peak = key.objective is not Objective.MIN_TORQUE_SQUARED
         self.n_z = shape.u_free + shape.w_extra + 2
@@ -669,12 +664,12 @@ class _Nlp:
                     g += [(rate1 / rlim1) ** 2 - 1.0, (rate2 / rlim2) ** 2 - 1.0]
         xs = member.x(ca.vertcat(*xis))
         gg = ca.vertcat(xs - upper, -xs - upper, *g)
-        self.solver = ca.nlpsol(
+        self.nlp = Nlp(
             f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}",
-            "ipopt",
             {"x": z, "p": p, "f": obj, "g": gg},
             {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)},
         )
+        self.lock = self.nlp.lock
         #: (grid objective, largest constraint value) at (z, p)
         self.check = ca.Function("check", [z, p], [grid_cost, ca.mmax(gg)])
 
@@ -710,23 +705,13 @@ def _member(key: _Structure, z: Any, p: Any) -> _Member:
     return _Member(k, h, sigma, duration, ucoef, s_coefficients(shape.w_extra, c))
 
 
-_builds = 0
-
-
 def family_solver_builds() -> int:
     """How many family NLPs have been built in this process (a solver is never built per request)."""
-    return _builds
+    return solver_builds("family")
 
 
-@lru_cache(maxsize=256)
 def _nlp(key: _Structure, settings: SolverSettings) -> _Nlp:
-    global _builds
-    _builds += 1
-    return _Nlp(key, settings)
-
-
-_OK = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
-_LIMIT = {"Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"}
+    return cached("family", (key, settings), lambda ks: _Nlp(*ks))
 
 
 def _a_scale(problem: SingleStepProblem) -> float:
@@ -749,13 +734,17 @@ def optimise_family(
     ``objective``, starting from ``warm``.
 
     ``problem`` must be a regular single step (no singular end, same elbow sign, θ1 moving); other
-    problems get the structural status back. The paper's family (n = 4, k = 0) is solved by
-    :func:`solver.optimise.optimise_single_step` itself, so it gives exactly that optimiser's plans.
+    problems get the structural status back. The paper's family (n = 4, k = 0) is not solved here but
+    by :func:`solver.optimise.optimise_single_step` (its closed forms), refused with InputError.
     The result carries the exact certificate; a solution that fails it is not a success. When IPOPT
     ends worse than the warm start (a local minimum), the warm start is kept, so a family never
     returns a worse step than the member of a smaller family it started from.
     """
     settings = settings if settings is not None else SolverSettings()
+    if shape.is_paper:
+        raise InputError(
+            "u_degree", shape.u_degree, "the paper's family is optimised by optimise_single_step"
+        )
     if objective is Objective.FIXED_B4:
         raise InputError("objective", objective.value, "the richer families optimise every coefficient")
     if objective is Objective.MIN_TIME and limits.torque is None:
@@ -766,40 +755,7 @@ def optimise_family(
     if problem.singular_start or problem.singular_end:
         which = "start" if problem.singular_start else "goal"
         return _failed(PlanStatus.SINGULAR_ENDPOINT, f"q2 is 0 or π at the {which}", shape, warm, duration)
-    if shape.is_paper:
-        u0, _ = warm.padded(shape)
-        paper = optimise_single_step(
-            problem,
-            objective=objective,
-            window=window,
-            theta_range=None,
-            start_point=(u0[0] / problem.h**4, warm.theta0_final),
-            limits=limits,
-            duration=duration,
-            fixed_b4=None,
-            settings=settings,
-        )
-        return paper_outcome(problem, paper, objective, limits)
     return _optimise(problem, shape, objective, warm, limits, duration, window, settings)
-
-
-def paper_outcome(
-    problem: SingleStepProblem, paper: OptimiseOutcome, objective: Objective, limits: Limits
-) -> FamilyOutcome:
-    """A paper-family optimum (:func:`solver.optimise.optimise_single_step`) as a family outcome."""
-    shape = FamilyShape(4, 0)
-    if paper.status is not PlanStatus.OK:
-        return FamilyOutcome(
-            paper.status, paper.detail, shape, paper.theta0_final, paper.duration, math.nan, math.nan, None,
-            None, paper.stats,
-        )  # fmt: skip
-    path = FamilyPath.of(problem, shape, (paper.b4 * problem.h**4,), (), paper.theta0_final)
-    cert = path.certify()
-    seg = FamilySegment(path, paper.duration, paper.theta0_final, problem.q2_in, problem.q2_fin)
-    cost = dense_cost(seg, objective, limits)
-    return FamilyOutcome(
-        PlanStatus.OK, "", shape, paper.theta0_final, paper.duration, cost, math.nan, path, cert, paper.stats
-    )
 
 
 def _optimise(
@@ -853,8 +809,7 @@ def _optimise(
     lbx = [-ca.inf] * (nlp.n_z - 2) + [t_lo, 0.0]
     ubx = [ca.inf] * (nlp.n_z - 2) + [t_hi, ca.inf if nlp.peak else 0.0]
     uniform = np.linspace(0.0, 1.0, key.peak_nodes).tolist()
-    iterations, elapsed = 0, 0.0
-    status_name = "not_run"
+    run = Run()
     margin = settings.margin
     cert: FamilyCertificate | None = None
     z = np.asarray(z0, dtype=float)
@@ -870,29 +825,26 @@ def _optimise(
                 start = first if stage == 0 else z.tolist()
                 if nlp.peak:
                     start[-1] = 1.01 * float(nlp.check(start, params)[0]) + 1e-9
-                began = time.perf_counter()
-                sol = nlp.solver(x0=start, p=params, lbx=lbx, ubx=ubx, ubg=0.0)
-                elapsed += time.perf_counter() - began
-                stats = nlp.solver.stats()
-                iterations += int(stats.get("iter_count", 0))
-                status_name = str(stats.get("return_status", "unknown"))
-                z = np.asarray(sol["x"], dtype=float).ravel()
-                if status_name not in _OK:
+                solve = run.add(
+                    nlp.nlp.solve(settings.deadline, x0=start, p=params, lbx=lbx, ubx=ubx, ubg=0.0)
+                )
+                z = solve.x
+                if not solve.converged:
                     break
             cost0, gmax0 = (float(v) for v in nlp.check(z0, params))
             nlp_cost, gmax = (float(v) for v in nlp.check(z, params))
-        if status_name not in _OK or not np.all(np.isfinite(z)):
+        if not solve.converged:
             break
         z[nlp.n_z - 2] = min(max(float(z[nlp.n_z - 2]), t_lo), t_hi)  # IPOPT may relax bounds by ~1e-8
         cert = _path_of(problem, shape, z, a_scale).certify()
         if cert.satisfied:
             break
         margin = 10.0 * margin + 1e-3
-    solver_stats = SolverStats("ipopt", status_name, iterations, elapsed)
     if objective is Objective.MIN_PEAK_TORQUE:
         nlp_cost = math.sqrt(nlp_cost)
     elif objective is Objective.MIN_TIME:
         nlp_cost = duration * nlp_cost**0.25
+    solver_stats = replace(run.stats, objective=nlp_cost)
     theta0_final = float(z[nlp.n_z - 2])
 
     def outcome(status: PlanStatus, detail: str, **more: Any) -> FamilyOutcome:
@@ -902,14 +854,11 @@ def _optimise(
             status, detail, shape, theta0_final, nlp_cost=nlp_cost, stats=solver_stats, **fields
         )
 
-    if status_name in _LIMIT:
-        return outcome(PlanStatus.SOLVER_TIMEOUT, f"IPOPT stopped: {status_name}")
-    if status_name not in _OK or not np.all(np.isfinite(z)) or gmax > 1e-6:
-        status = PlanStatus.SOLVER_FAILED
-        if status_name == "Infeasible_Problem_Detected":
-            limited = limits.torque is not None or limits.joint_rate is not None
-            status = PlanStatus.LIMITS_INFEASIBLE if limited else PlanStatus.NO_SINGLE_STEP_SOLUTION
-        return outcome(status, f"IPOPT: {status_name}")
+    status, detail = plan_status(run.status, limited=limited)
+    if status is PlanStatus.OK and (not np.all(np.isfinite(z)) or gmax > 1e-6):
+        status, detail = PlanStatus.SOLVER_FAILED, f"IPOPT: {run.status}, constraint violation {gmax:.3g}"
+    if status is not PlanStatus.OK:
+        return outcome(status, detail)
     path = _path_of(problem, shape, z, a_scale)
     assert cert is not None
     if not cert.satisfied:
@@ -1004,85 +953,3 @@ def build_family_plan(
     return PlanResult(
         PlanStatus.OK, PlanStatus.OK.message, bounds, plan=plan, certificate=cert, solver=outcome.stats
     )
-
-
-def plan_family(
-    system: System,
-    start: Configuration,
-    goal: Configuration,
-    *,
-    shape: FamilyShape,
-    objective: Objective = Objective.MIN_TORQUE_SQUARED,
-    duration: float = 10.0,
-    limits: Limits | None = None,
-    goal_attitude: AttitudeWindow | None = None,
-    samples: int = 201,
-    settings: SolverSettings | None = None,
-) -> tuple[PlanResult, FamilyOutcome | None]:
-    """One single step of the family ``shape``, end to end: endpoints → feasibility LP → paper-family
-    optimum (the warm start) → family optimum → plan. Returns the plan result and the outcome (None
-    when no warm start exists). Outside bounds, the result says so and nothing is solved."""
-    duration = check_duration(duration)
-    samples = check_samples(samples)
-    limits = limits if limits is not None else Limits()
-    settings = settings if settings is not None else SolverSettings()
-    s, g = resolve_endpoints(system, start, goal)
-    bounds = base_rotation_bounds(system, s, g)
-    if goal_attitude is None:
-        check = bounds.check(g.theta0 - s.theta0)
-        if not check.within:
-            return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds), None
-    problem = SingleStepProblem(system, s, g)
-    if problem.singular_start or problem.singular_end:
-        which = "start" if problem.singular_start else "goal"
-        detail = f"{PlanStatus.SINGULAR_ENDPOINT.message} (q2 is 0 or π at the {which})"
-        return PlanResult(PlanStatus.SINGULAR_ENDPOINT, detail, bounds), None
-    feas = single_step_range(system, s, g, goal_attitude, settings)
-    if not feas.feasible or feas.centre is None:
-        status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
-        return PlanResult(status, f"{status.message}: {feas.detail}", bounds), None
-    paper = optimise_single_step(
-        problem,
-        objective=objective,
-        window=goal_attitude,
-        theta_range=feas.theta0_final_range,
-        start_point=feas.centre,
-        limits=limits,
-        duration=duration,
-        fixed_b4=None,
-        settings=settings,
-    )
-    if shape.is_paper:
-        outcome = paper_outcome(problem, paper, objective, limits)
-    else:
-        b4, theta0_final = (paper.b4, paper.theta0_final) if paper.status is PlanStatus.OK else feas.centre
-        outcome = optimise_family(
-            problem,
-            shape,
-            objective=objective,
-            warm=FamilyStart.from_b4(problem, b4, theta0_final),
-            limits=limits,
-            duration=duration,
-            window=goal_attitude,
-            settings=settings,
-        )
-    result = build_family_plan(problem, outcome, samples, bounds)
-    if result.success and result.plan is not None:
-        broken = _limits_broken(limits, result.plan.peak_torque, result.plan.peak_joint_rate)
-        if broken:
-            message = f"{PlanStatus.LIMITS_INFEASIBLE.message}: {broken}"
-            result = PlanResult(
-                PlanStatus.LIMITS_INFEASIBLE, message, bounds, None, result.certificate, result.solver
-            )
-    return result, outcome
-
-
-def _limits_broken(limits: Limits, peak_torque: tuple[float, float], peak_rate: tuple[float, float]) -> str:
-    out = []
-    for name, lim, peak in (("τ", limits.torque, peak_torque), ("q̇", limits.joint_rate, peak_rate)):
-        if lim is None:
-            continue
-        for i in range(2):
-            if peak[i] > lim[i] * (1.0 + 1e-6):
-                out.append(f"peak |{name}{i + 1}| = {peak[i]:.6g} > {lim[i]:.6g}")
-    return "; ".join(out)

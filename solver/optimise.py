@@ -10,8 +10,6 @@ exact certificate is run; a solution that fails it is not a success.
 from __future__ import annotations
 
 import math
-import threading
-import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,6 +20,8 @@ from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
+from solver.nlp import Nlp, Run, cached, plan_status
+from solver.nlp import solver_builds as _solver_builds
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
@@ -60,11 +60,10 @@ class _Structure:
 
 
 class _Nlp:
-    """One cached IPOPT solver and its helper function; a lock serialises its use across threads."""
+    """One cached IPOPT solver (:class:`solver.nlp.Nlp`, with its lock) and its helper function."""
 
     def __init__(self, key: _Structure, settings: SolverSettings) -> None:
         self.key = key
-        self.lock = threading.Lock()
         z = ca.SX.sym("z", 3)  # (b4 / b4_scale, θ0_fin, epigraph value P)
         # Parameters: the 23 values of _N_PARAMS, then the normalised instants τ of the time grid.
         p = ca.SX.sym("p", _N_PARAMS + key.time_grid)
@@ -94,12 +93,9 @@ class _Nlp:
                 g += [(rate1 / rlim1) ** 2 - 1.0, (rate2 / rlim2) ** 2 - 1.0]
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
-        self.solver = ca.nlpsol(
-            f"ffplan_{key.objective.value}",
-            "ipopt",
-            {"x": z, "p": p, "f": obj, "g": gg},
-            settings.ipopt_options(),
-        )
+        self.nlp = Nlp(f"ffplan_{key.objective.value}", {"x": z, "p": p, "f": obj, "g": gg},
+                       settings.ipopt_options())  # fmt: skip
+        self.lock = self.nlp.lock
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
 
 
@@ -134,32 +130,14 @@ def _simpson(n: int) -> np.ndarray[Any, np.dtype[np.float64]]:
     return w / (n - 1)
 
 
-_builds = 0
-
-
 def solver_builds() -> int:
     """How many NLPs have been built in this process (for tests: a solver is never built per request)."""
-    return _builds
-
-
-_cache: dict[tuple[_Structure, SolverSettings], _Nlp] = {}
-_cache_lock = threading.Lock()
+    return _solver_builds("paper")
 
 
 def _nlp(key: _Structure, settings: SolverSettings) -> _Nlp:
     """The cached NLP for this structure and settings, built on first use (once, even under threads)."""
-    global _builds
-    with _cache_lock:
-        nlp = _cache.get((key, settings))
-        if nlp is None:
-            _builds += 1
-            nlp = _Nlp(key, settings)
-            _cache[(key, settings)] = nlp
-        return nlp
-
-
-_OK = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
-_LIMIT = {"Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"}
+    return cached("paper", (key, settings), lambda ks: _Nlp(*ks))
 
 
 def optimise_single_step(
@@ -223,10 +201,10 @@ def optimise_single_step(
     uniform = np.linspace(0.0, 1.0, key.time_grid)
     peak_objective = key.objective is not Objective.MIN_TORQUE_SQUARED
     margin = settings.margin
-    iterations, elapsed = 0, 0.0
-    status_name = "not_run"
+    run = Run()
+    limited = limits.torque is not None or limits.joint_rate is not None
     z = np.asarray(z0, dtype=float)
-    for attempt in range(2):  # the second attempt only if the exact certificate fails the first
+    for _attempt in range(2):  # the second attempt only if the exact certificate fails the first
         p = params(margin, uniform)
         with nlp.lock:
             tau0, rate0 = nlp.profile(z0, p)
@@ -242,47 +220,34 @@ def optimise_single_step(
                     tau0, rate0 = nlp.profile(z.tolist(), p)
                     z[2] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim,
                                            key.rate_limits)  # fmt: skip
-                began = time.perf_counter()
-                sol = nlp.solver(x0=z0 if stage == 0 else z.tolist(), p=p, lbx=lbx, ubx=ubx, ubg=0.0)
-                elapsed += time.perf_counter() - began
-                stats = nlp.solver.stats()
-                iterations += int(stats.get("iter_count", 0))
-                status_name = str(stats.get("return_status", "unknown"))
-                z = np.asarray(sol["x"], dtype=float).ravel()
-                if status_name not in _OK:
+                solve = run.add(nlp.nlp.solve(settings.deadline, x0=z0 if stage == 0 else z.tolist(), p=p,
+                                              lbx=lbx, ubx=ubx, ubg=0.0))  # fmt: skip
+                z = solve.x
+                if not solve.converged:
                     break
-        solver_stats = SolverStats("ipopt", status_name, iterations, elapsed)
         # IPOPT may relax bounds by ~1e-8: bring θ0_fin back into its window (b4 exactly when fixed).
         b4 = float(z[0] * b4_scale) if fixed_b4 is None else float(fixed_b4)
         theta0_final = min(max(float(z[1]), t_lo), t_hi)
-        if status_name in _LIMIT:
-            detail = f"IPOPT stopped: {status_name}"
-            return OptimiseOutcome(
-                PlanStatus.SOLVER_TIMEOUT, detail, b4, theta0_final, duration, None, solver_stats
-            )
-        if status_name not in _OK or not np.all(np.isfinite(z)):
-            status = PlanStatus.SOLVER_FAILED
-            if status_name == "Infeasible_Problem_Detected":
-                limited = limits.torque is not None or limits.joint_rate is not None
-                status = PlanStatus.LIMITS_INFEASIBLE if limited else PlanStatus.NO_SINGLE_STEP_SOLUTION
-            detail = f"IPOPT: {status_name}"
-            return OptimiseOutcome(status, detail, b4, theta0_final, duration, None, solver_stats)
+        status, detail = plan_status(run.status, limited=limited)
+        if status is PlanStatus.OK and not np.all(np.isfinite(z)):
+            status, detail = PlanStatus.SOLVER_FAILED, "IPOPT returned a non-finite point"
+        if status is not PlanStatus.OK:
+            return OptimiseOutcome(status, detail, b4, theta0_final, duration, None, run.stats)
         cert = problem.certificate(b4, theta0_final)
         if cert.satisfied:
             final_duration = duration
             if objective is Objective.MIN_TIME:
                 step = Trajectory((problem.segment(b4, theta0_final, duration),))
                 final_duration = step.shortest_duration(limits.torque, limits.joint_rate)
-            return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, solver_stats)
+            return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, run.stats)
         margin = 10.0 * margin + 1e-3
         z0 = [
             start_point[0] / b4_scale if z_fix is None else z_fix,
             min(max(start_point[1], t_lo), t_hi),
             0.0,
         ]
-        _ = attempt
     detail = f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])"
-    return OptimiseOutcome(PlanStatus.SOLVER_FAILED, detail, b4, theta0_final, duration, cert, solver_stats)
+    return OptimiseOutcome(PlanStatus.SOLVER_FAILED, detail, b4, theta0_final, duration, cert, run.stats)
 
 
 def _refined_grid(
@@ -341,10 +306,13 @@ def _epigraph_start(
     rlim: tuple[float, float],
     rate_limits: bool,
 ) -> float:
-    """A feasible starting value of the epigraph variable P (see :class:`_Nlp`)."""
+    """A feasible starting value of the epigraph variable P (see :class:`_Nlp`), computed in numpy
+    floats (no overflow: an absurd ratio gives a huge but finite start)."""
     n = tau.shape[0] // 2
-    peak = max(float(np.max(np.abs(tau[:n]))) / tref[0], float(np.max(np.abs(tau[n:]))) / tref[1]) ** 2
-    if objective is Objective.MIN_TIME and rate_limits:
-        peak = max(peak, (float(np.max(np.abs(rate[:n]))) / rlim[0]) ** 4,
-                   (float(np.max(np.abs(rate[n:]))) / rlim[1]) ** 4)  # fmt: skip
-    return peak * 1.01 + 1e-9
+    with np.errstate(over="ignore"):
+        terms = [np.max(np.abs(tau[:n])) / tref[0], np.max(np.abs(tau[n:])) / tref[1]]
+        peak = np.max(np.square(terms))
+        if objective is Objective.MIN_TIME and rate_limits:
+            rates = [np.max(np.abs(rate[:n])) / rlim[0], np.max(np.abs(rate[n:])) / rlim[1]]
+            peak = max(peak, np.max(np.power(rates, 4)))
+    return float(min(peak * 1.01 + 1e-9, 1e300))

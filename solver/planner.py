@@ -9,7 +9,7 @@ when no single smooth step exists but the request is within the tight bounds.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
 from solver.errors import InputError
@@ -17,11 +17,12 @@ from solver.families import FamilyShape, FamilyStart, build_family_plan, optimis
 from solver.feasibility import SingleStepRange, single_step_range
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
+from solver.nlp import expired
 from solver.optimise import optimise_single_step
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.refine import RefineSettings, build_refined_plan
 from solver.refine import refine as refine_trajectory
-from solver.result import Method, PlanResult, PlanStatus
+from solver.result import Method, PlanResult, PlanStatus, Refinement
 from solver.segments import Trajectory
 from solver.single_step import SingleStepProblem, check_duration, check_finite, check_samples
 from solver.three_step import plan_three_step_optimised
@@ -92,16 +93,22 @@ class PlanningProblem:
             raise InputError("refine", self.refine, "refine needs objective min_torque_squared")
 
     def solve(self) -> PlanResult:
-        """Plan the request; see the module docstring for the flow."""
+        """Plan the request; see the module docstring for the flow. The deadline of the settings is
+        checked between stages (and stops every solve): when it passes the answer is SOLVER_TIMEOUT."""
         self.validate()
         start, goal = resolve_endpoints(self.system, self.start, self.goal)
         bounds = base_rotation_bounds(self.system, start, goal)
         refusal = self._prefilter(start, goal, bounds)
         if refusal is not None:
             return refusal
+        deadline = self.settings.deadline
+        if expired(deadline):
+            return _timeout(bounds)
         result = self._polynomial(start, goal, bounds)
         if not self.refine or not result.success or result.plan is None:
             return result
+        if expired(deadline):
+            return _timeout(bounds)
         refined = refine_trajectory(
             self.system,
             start,
@@ -111,9 +118,18 @@ class PlanningProblem:
             limits=self.limits,
             window=self.goal_attitude,
             settings=RefineSettings(max_iter=self.settings.max_iter, max_cpu_time=self.settings.max_cpu_time),
+            deadline=deadline,
         )
-        plan = build_refined_plan(refined, start, goal, self.samples, bounds, method=result.plan.method)
-        return self._check_limits(plan)
+        if refined.status is PlanStatus.SOLVER_TIMEOUT and expired(deadline):
+            return _timeout(bounds)
+        plan = self._check_limits(
+            build_refined_plan(refined, start, goal, self.samples, bounds, method=result.plan.method)
+        )
+        if plan.success:
+            return replace(plan, refinement=Refinement(True, "", refined.stats))
+        # the refinement gave nothing that may be flown: keep the polynomial plan, and say so
+        reason = plan.message if refined.success else f"{refined.status.value}: {refined.detail}"
+        return replace(result, refinement=Refinement(False, reason, refined.stats))
 
     def _polynomial(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
         """The polynomial plan: one smooth step if one exists (unless three steps are asked for),
@@ -124,6 +140,8 @@ class PlanningProblem:
                 return single
             if single.status is PlanStatus.SOLVER_TIMEOUT:
                 return single
+            if expired(self.settings.deadline):
+                return _timeout(bounds)
         three = plan_three_step_optimised(
             self.system,
             start,
@@ -267,6 +285,11 @@ class PlanningProblem:
                         f"peak |q̇{i + 1}| = {peak_rate[i]:.6g} rad/s > {self.limits.joint_rate[i]:.6g} rad/s"
                     )
         return "; ".join(out)
+
+
+def _timeout(bounds: BaseRotationBounds) -> PlanResult:
+    status = PlanStatus.SOLVER_TIMEOUT
+    return PlanResult(status, f"{status.message}: the request's deadline passed", bounds)
 
 
 def plan(

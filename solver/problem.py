@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
 from solver.errors import InputError
+from solver.nlp import ipopt_options
 
 __all__ = ["AttitudeWindow", "Limits", "Objective", "SolverSettings", "ipopt_options"]
 
@@ -21,15 +22,26 @@ class Objective(Enum):
     FIXED_B4 = "fixed_b4"
 
 
-def _positive_pair(field: str, pair: tuple[float, float] | None) -> tuple[float, float] | None:
+#: Physical ranges of the limits: torque [N m] and joint rate [rad/s] (outside, arithmetic on them
+#: over- or underflows and no actuator is meant).
+TORQUE_RANGE = (1e-6, 1e6)
+RATE_RANGE = (1e-6, 1e3)
+
+
+def _positive_pair(
+    field: str, pair: tuple[float, float] | None, allowed: tuple[float, float], unit: str
+) -> tuple[float, float] | None:
     if pair is None:
         return None
     if not isinstance(pair, tuple | list) or len(pair) != 2:
         raise InputError(field, pair, "must be a pair of numbers (joint 1, joint 2)")
     out = []
+    lo, hi = allowed
     for i, v in enumerate(pair):
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0.0:
-            raise InputError(f"{field}[{i}]", v, "must be a finite number > 0")
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise InputError(f"{field}[{i}]", v, "must be a finite number")
+        if not lo <= v <= hi:
+            raise InputError(f"{field}[{i}]", v, f"must be in [{lo:g}, {hi:g}] {unit}")
         out.append(float(v))
     return out[0], out[1]
 
@@ -46,8 +58,9 @@ class Limits:
     joint_rate: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "torque", _positive_pair("limits.torque", self.torque))
-        object.__setattr__(self, "joint_rate", _positive_pair("limits.joint_rate", self.joint_rate))
+        object.__setattr__(self, "torque", _positive_pair("limits.torque", self.torque, TORQUE_RANGE, "N m"))
+        rate = _positive_pair("limits.joint_rate", self.joint_rate, RATE_RANGE, "rad/s")
+        object.__setattr__(self, "joint_rate", rate)
 
 
 @dataclass(frozen=True)
@@ -82,7 +95,10 @@ class SolverSettings:
 
     ``margin``: the optimiser keeps |x(w)| <= 1 − margin on ``grid`` points; ``time_grid`` instants per
     step carry the torque terms; ``max_iter`` and ``max_cpu_time`` [s] bound each IPOPT solve;
-    ``tol`` is IPOPT's convergence tolerance.
+    ``tol`` is IPOPT's convergence tolerance. ``deadline`` (an absolute :func:`time.monotonic`
+    instant, or None) ends the whole request: it is checked between stages and stops every IPOPT
+    solve when it passes (the answer is then ``solver_timeout``); it is not part of the settings'
+    identity (solvers are cached per settings without it).
     """
 
     margin: float = 1e-3
@@ -91,6 +107,7 @@ class SolverSettings:
     max_iter: int = 200
     max_cpu_time: float = 2.0
     tol: float = 1e-10
+    deadline: float | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         rules = [
@@ -102,6 +119,9 @@ class SolverSettings:
             ("max_iter", isinstance(self.max_iter, int) and self.max_iter >= 1, "must be an integer >= 1"),
             ("max_cpu_time", math.isfinite(self.max_cpu_time) and self.max_cpu_time > 0.0, "must be > 0 s"),
             ("tol", math.isfinite(self.tol) and self.tol > 0.0, "must be > 0"),
+            ("deadline", self.deadline is None or (isinstance(self.deadline, int | float)
+                                                  and math.isfinite(self.deadline)),
+             "must be None or a finite time.monotonic() instant"),
         ]  # fmt: skip
         for name, ok, rule in rules:
             if not ok:
@@ -110,17 +130,3 @@ class SolverSettings:
     def ipopt_options(self) -> dict[str, Any]:
         """The options dictionary for ``casadi.nlpsol(..., "ipopt", ...)``."""
         return ipopt_options(self.max_iter, self.max_cpu_time, self.tol, 1e-7)
-
-
-def ipopt_options(max_iter: int, max_cpu_time: float, tol: float, acceptable_tol: float) -> dict[str, Any]:
-    """IPOPT's options for every solve here: silent, bounded in iterations and CPU time [s]."""
-    return {
-        "ipopt.print_level": 0,
-        "print_time": 0,
-        "ipopt.sb": "yes",
-        "ipopt.max_iter": max_iter,
-        "ipopt.max_cpu_time": max_cpu_time,
-        "ipopt.tol": tol,
-        "ipopt.acceptable_tol": acceptable_tol,
-        "ipopt.mu_strategy": "adaptive",
-    }

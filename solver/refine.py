@@ -30,8 +30,6 @@ The certificate (:class:`MomentumCertificate`) is the momentum residual of the f
 from __future__ import annotations
 
 import math
-import threading
-import time
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -47,7 +45,8 @@ from solver.errors import InputError
 from solver.kinematics import JointConfig
 from solver.model import Coefficients, System
 from solver.motion import Motion, motion_from_paths
-from solver.problem import AttitudeWindow, Limits, ipopt_options
+from solver.nlp import Nlp, Run, cached, ipopt_options, plan_status, solver_builds
+from solver.problem import AttitudeWindow, Limits
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import SegmentKind, Trajectory
 from solver.single_step import check_duration, check_samples
@@ -191,7 +190,6 @@ class _Collocation:
     def __init__(self, intervals: int, degree: int, limited: bool, settings: RefineSettings) -> None:
         self.intervals, self.degree = intervals, degree
         self.scheme = _Scheme.radau(degree)
-        self.lock = threading.Lock()
         n_nodes = intervals * degree + 1
         self.n_nodes = n_nodes
         xs = ca.SX.sym("X", 6, n_nodes)
@@ -249,27 +247,21 @@ class _Collocation:
         self.n_defects = len(defects)
         self.n_extra = len(extra_tau) // 2
         g = ca.vertcat(*defects, *rates, *extra_tau, *extra_rates)
-        self.solver = ca.nlpsol(
+        self.nlp = Nlp(
             f"ffplan_collocation_{intervals}_{degree}{'_limited' if limited else ''}",
-            "ipopt",
             {"x": z, "p": p, "f": cost, "g": g},
             settings.ipopt_options(),
         )
-
-
-_builds = 0
+        self.lock = self.nlp.lock
 
 
 def refine_solver_builds() -> int:
     """How many collocation NLPs have been built in this process (never one per request)."""
-    return _builds
+    return solver_builds("collocation")
 
 
-@lru_cache(maxsize=16)
 def _collocation(intervals: int, degree: int, limited: bool, settings: RefineSettings) -> _Collocation:
-    global _builds
-    _builds += 1
-    return _Collocation(intervals, degree, limited, settings)
+    return cached("collocation", (intervals, degree, limited, settings), lambda key: _Collocation(*key))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -452,10 +444,6 @@ class RefineOutcome:
         return self.status is PlanStatus.OK and self.segment is not None
 
 
-_OK = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
-_LIMIT = {"Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"}
-
-
 def refine(
     system: System,
     start: JointConfig,
@@ -466,6 +454,7 @@ def refine(
     limits: Limits | None = None,
     window: AttitudeWindow | None = None,
     settings: RefineSettings | None = None,
+    deadline: float | None = None,
 ) -> RefineOutcome:
     """Minimise ∫(τ1² + τ2²) dt over free-form rest-to-rest motions from ``start`` to ``goal`` (joint
     form, as resolved by :func:`solver.kinematics.resolve_endpoints`) in ``duration`` seconds.
@@ -475,7 +464,8 @@ def refine(
     ``window``. Torque and joint-rate ``limits`` are imposed at the Radau points and midway between
     them (0.1% inside); if the dense peaks of the result still exceed a limit, the bounds are tightened
     by the excess and the NLP re-solved from its solution (at most three solves). The caller's dense
-    limit check remains the judge. The outcome's certificate must be satisfied for the status to be OK.
+    limit check remains the judge. ``deadline`` (a :func:`time.monotonic` instant) stops the solve.
+    The outcome's certificate must be satisfied for the status to be OK.
     """
     duration = check_duration(duration)
     limits = limits if limits is not None else Limits()
@@ -503,8 +493,8 @@ def refine(
         (x0.ravel(order="F"), np.clip(u0, -tau_lim[:, None], tau_lim[:, None]).ravel(order="F"))
     )
     params = [k.alpha0, k.alpha1, k.alpha2, k.alpha3, duration]
-    iterations, elapsed, cost = 0, 0.0, math.nan
-    status_name = "not_run"
+    run = Run()
+    cost = math.nan
     segment: CollocationSegment | None = None
     for _attempt in range(_LIMIT_PASSES):
         lbx = np.concatenate((lbx_x.ravel(order="F"), np.tile(-tau_lim, n_u)))
@@ -514,15 +504,9 @@ def refine(
         ubg = np.concatenate((np.zeros(nlp.n_defects), *blocks))
         lbg = np.concatenate((np.zeros(nlp.n_defects), *(-b for b in blocks)))
         with nlp.lock:
-            began = time.perf_counter()
-            sol = nlp.solver(x0=z, p=params, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-            elapsed += time.perf_counter() - began
-            stats = nlp.solver.stats()
-        status_name = str(stats.get("return_status", "unknown"))
-        iterations += int(stats.get("iter_count", 0))
-        z = np.asarray(sol["x"], dtype=float).ravel()
-        cost = float(sol["f"])
-        if status_name not in _OK or not np.all(np.isfinite(z)):
+            solve = run.add(nlp.nlp.solve(deadline, x0=z, p=params, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
+        z, cost = solve.x, solve.f
+        if not solve.converged:
             break
         segment = _segment_of(k, duration, settings, z, nlp.n_nodes)
         if limits.torque is None and limits.joint_rate is None:
@@ -535,15 +519,12 @@ def refine(
             break
         tau_lim = np.where(over_tau > 1.0, tau_lim / over_tau * (1.0 - LIMIT_SAFETY), tau_lim)
         rate_lim = np.where(over_rate > 1.0, rate_lim / over_rate * (1.0 - LIMIT_SAFETY), rate_lim)
-    solver_stats = SolverStats("ipopt", status_name, iterations, elapsed)
-    if status_name in _LIMIT:
-        detail = f"IPOPT stopped: {status_name}"
-        return RefineOutcome(PlanStatus.SOLVER_TIMEOUT, detail, cost, duration, None, None, solver_stats)
-    if status_name not in _OK or not np.all(np.isfinite(z)) or segment is None:
-        status = PlanStatus.SOLVER_FAILED
-        if status_name == "Infeasible_Problem_Detected" and (limits.torque or limits.joint_rate):
-            status = PlanStatus.LIMITS_INFEASIBLE
-        return RefineOutcome(status, f"IPOPT: {status_name}", cost, duration, None, None, solver_stats)
+    solver_stats = run.stats
+    status, detail = plan_status(run.status, limited=limited, no_solution=PlanStatus.SOLVER_FAILED)
+    if status is PlanStatus.OK and (not np.all(np.isfinite(z)) or segment is None):
+        status, detail = PlanStatus.SOLVER_FAILED, "IPOPT returned a non-finite point"
+    if status is not PlanStatus.OK or segment is None:
+        return RefineOutcome(status, detail, cost, duration, None, None, solver_stats)
     cert = certify_momentum(segment, start, goal, window, settings)
     if not cert.satisfied:
         detail = (

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -11,7 +12,7 @@ from solver.kinematics import JointConfig
 from solver.motion import Motion
 from solver.segments import Trajectory
 
-__all__ = ["Method", "Plan", "PlanResult", "PlanStatus", "SolverStats"]
+__all__ = ["Method", "Plan", "PlanResult", "PlanStatus", "Refinement", "SolverStats"]
 
 
 class PlanStatus(Enum):
@@ -49,7 +50,8 @@ _MESSAGES = {
     PlanStatus.NO_SINGLE_STEP_SOLUTION: "no single smooth step satisfies |x(w)| <= 1 for this request",
     PlanStatus.LIMITS_INFEASIBLE: "the manoeuvre cannot meet the given torque or rate limits",
     PlanStatus.SOLVER_FAILED: "the numerical solver failed to find a solution",
-    PlanStatus.SOLVER_TIMEOUT: "the numerical solver exceeded its time or iteration limit",
+    PlanStatus.SOLVER_TIMEOUT: "the numerical solver ran out of time (its time limit or the request's "
+    "deadline)",
 }
 
 
@@ -64,12 +66,28 @@ class Method(Enum):
 @dataclass(frozen=True)
 class SolverStats:
     """What ran to produce a result: ``name`` ("closed_form", "ipopt", ...), its status string,
-    iterations and wall time [s]."""
+    iterations, wall time [s] and ``objective``, the objective value as the NLP measured it on its
+    own nodes (NaN when not reported)."""
 
     name: str = "closed_form"
     status: str = "not_run"
     iterations: int = 0
     solve_time: float = 0.0
+    objective: float = math.nan
+
+
+@dataclass(frozen=True)
+class Refinement:
+    """What became of a requested collocation refinement (``refine: true``).
+
+    ``converged`` True: the plan is the refined one (it passed its momentum certificate and the
+    limits). False: the refinement did not give a plan that may be flown, ``reason`` says why, and the
+    result carries the unrefined polynomial plan instead. ``stats``: the refinement's own solver run.
+    """
+
+    converged: bool
+    reason: str = ""
+    stats: SolverStats = field(default_factory=SolverStats)
 
 
 @dataclass(frozen=True)
@@ -113,6 +131,8 @@ class Plan:
 class PlanResult:
     """Outcome of planning: an explicit ``status`` and ``message``, the bounds that were checked, the
     certificate of the candidate step (when one was built), solver statistics and, on success, the plan.
+    ``refinement`` is None unless a refinement was asked for; then it says whether ``plan`` is the
+    refined plan or, the refinement having failed, the unrefined one.
     """
 
     status: PlanStatus
@@ -121,6 +141,7 @@ class PlanResult:
     plan: Plan | None = None
     certificate: Certificate | None = None
     solver: SolverStats = field(default_factory=SolverStats)
+    refinement: Refinement | None = None
 
     @property
     def success(self) -> bool:

@@ -10,7 +10,6 @@ back and visits θ1 beyond [w_in, w_fin].
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from itertools import product
 
 import numpy as np
@@ -25,17 +24,16 @@ from solver.certificate import certify
 from solver.families import (
     U_DEGREES,
     W_EXTRAS,
-    FamilyOutcome,
     FamilyPath,
     FamilySegment,
     FamilyShape,
     FamilyStart,
+    dense_cost,
     family_solver_builds,
     optimise_family,
-    plan_family,
 )
 from solver.model import Coefficients
-from solver.segments import Trajectory
+from solver.segments import SegmentKind, Trajectory
 from tests.paper_cases import CASES, TABLE1
 
 DURATION = 10.0
@@ -48,23 +46,33 @@ def _problem(name: str) -> SingleStepProblem:
     return SingleStepProblem(TABLE1, start, goal)
 
 
-@dataclass(frozen=True)
-class Planned:
-    result: PlanResult
-    outcome: FamilyOutcome
+def _plan(name: str, shape: FamilyShape, **kwargs: object) -> PlanResult:
+    """A single step of ``shape`` for example ``name``, planned by ``solver.plan`` (min ∫τ² unless
+    ``objective`` is given)."""
+    objective = kwargs.pop("objective", Objective.MIN_TORQUE_SQUARED)
+    return solver.plan(
+        *CASES[name], objective=objective, u_degree=shape.u_degree, w_extra=shape.w_extra,  # type: ignore[arg-type]
+        method=solver.Method.SINGLE_STEP, **kwargs,  # type: ignore[arg-type]
+    )  # fmt: skip
+
+
+def _path(result: PlanResult, name: str) -> FamilyPath:
+    """The family member a planned single step flies (the paper family's plan is a quartic segment:
+    its member has a_0 = b4 h⁴)."""
+    assert result.plan is not None
+    seg = result.plan.trajectory.segments[0]
+    if isinstance(seg, FamilySegment):
+        return seg.path
+    assert result.plan.b4 is not None
+    problem = _problem(name)
+    a0 = result.plan.b4 * problem.h**4
+    return FamilyPath.of(problem, FamilyShape(4, 0), (a0,), (), result.plan.goal.theta0)
 
 
 @pytest.fixture(scope="module")
-def request_path() -> dict[tuple[str, int, int], Planned]:
-    """Every family for A and B by ``plan_family`` (warm start: the paper-family optimum), min ∫τ²."""
-    out = {}
-    for name, shape in product("AB", SHAPES):
-        result, outcome = plan_family(
-            TABLE1, *CASES[name], shape=shape, objective=Objective.MIN_TORQUE_SQUARED
-        )
-        assert outcome is not None
-        out[(name, shape.u_degree, shape.w_extra)] = Planned(result, outcome)
-    return out
+def request_path() -> dict[tuple[str, int, int], PlanResult]:
+    """Every family for A and B by ``solver.plan`` (warm start: the paper-family optimum), min ∫τ²."""
+    return {(name, s.u_degree, s.w_extra): _plan(name, s) for name, s in product("AB", SHAPES)}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -294,51 +302,52 @@ def test_certificate_agrees_with_dense_sampling(
 @pytest.mark.parametrize("name", ["A", "B"])
 @pytest.mark.parametrize("objective", [Objective.MIN_TORQUE_SQUARED, Objective.MIN_PEAK_TORQUE])
 def test_paper_family_gives_exactly_the_plans_of_the_optimiser(name: str, objective: Objective) -> None:
+    """u_degree 4, w_extra 0 is the paper family: the same segment kind and the same numbers."""
     reference = solver.plan(*CASES[name], objective=objective, duration=DURATION)
-    result, outcome = plan_family(TABLE1, *CASES[name], shape=FamilyShape(4, 0), objective=objective)
-    assert reference.plan is not None and result.plan is not None and outcome is not None
-    assert result.plan.b4 == pytest.approx(reference.plan.b4, rel=1e-9)
-    assert result.plan.coefficients == pytest.approx(reference.plan.coefficients, rel=1e-9, abs=1e-9)
-    assert result.plan.goal.theta0 == pytest.approx(reference.plan.goal.theta0, abs=1e-12)
-    assert result.plan.peak_torque == pytest.approx(reference.plan.peak_torque, rel=1e-9)
+    result = solver.plan(*CASES[name], objective=objective, duration=DURATION, u_degree=4, w_extra=0)
+    assert reference.plan is not None and result.plan is not None
+    assert result.plan.b4 == reference.plan.b4
+    assert result.plan.coefficients == reference.plan.coefficients
+    kinds = [seg.kind for seg in result.plan.trajectory.segments]
+    assert kinds == [seg.kind for seg in reference.plan.trajectory.segments] == [SegmentKind.QUARTIC]
+    # its member of the general algebra is the same step
+    path = _path(result, name)
+    assert path.absolute_u() == pytest.approx(reference.plan.coefficients, rel=1e-9, abs=1e-9)
     t = np.linspace(0.0, DURATION, 101)
-    m, r = result.plan.trajectory.evaluate(t), reference.plan.trajectory.evaluate(t)
+    seg = FamilySegment(path, DURATION, result.plan.goal.theta0, result.plan.start.q2, result.plan.goal.q2)
+    m, r = seg.evaluate(t), reference.plan.trajectory.evaluate(t)
     assert m.tau1 == pytest.approx(r.tau1, abs=1e-9) and m.theta0 == pytest.approx(r.theta0, abs=1e-9)
-    # and the same step by optimise_family, warm-started elsewhere
-    problem = _problem(name)
-    again = optimise_family(problem, FamilyShape(4, 0), objective=objective,
-                            warm=FamilyStart.from_b4(problem, 0.0, problem.goal.theta0), limits=Limits(),
-                            duration=DURATION)  # fmt: skip
-    assert again.path is not None
-    assert again.path.b4 == pytest.approx(reference.plan.b4, rel=1e-6, abs=1e-6)
 
 
 @pytest.mark.parametrize("name", ["A", "B"])
 def test_every_member_is_rest_to_rest_and_passes_momentum_and_certificate(
-    name: str, request_path: dict[tuple[str, int, int], Planned]
+    name: str, request_path: dict[tuple[str, int, int], PlanResult]
 ) -> None:
     start, _ = resolve_endpoints(TABLE1, *CASES[name])
     for shape in SHAPES:
-        planned = request_path[(name, shape.u_degree, shape.w_extra)]
-        assert_rest_to_rest(planned.result, name)
-        assert planned.result.plan is not None and planned.outcome.path is not None
-        assert planned.outcome.certificate is not None and planned.outcome.certificate.satisfied
-        assert planned.result.plan.certificate.satisfied and planned.result.plan.certificate.exact
-        assert_certificate_dense(planned.outcome.path)
-        assert_momentum_ivp(planned.result.plan.trajectory, start.theta0, tol=1e-8)
-        # the NLP's quadrature is the dense cost
-        assert planned.outcome.cost == pytest.approx(planned.result.plan.trajectory.effort(), rel=1e-12)
-        if not shape.is_paper:
-            assert planned.outcome.nlp_cost == pytest.approx(planned.outcome.cost, rel=1e-6)
+        result = request_path[(name, shape.u_degree, shape.w_extra)]
+        assert_rest_to_rest(result, name)
+        assert result.plan is not None
+        path = _path(result, name)
+        assert path.certify().satisfied
+        assert result.plan.certificate.satisfied and result.plan.certificate.exact
+        assert_certificate_dense(path)
+        assert_momentum_ivp(result.plan.trajectory, start.theta0, tol=1e-8)
+        if not shape.is_paper:  # the NLP's Gauss–Legendre quadrature is the dense cost
+            assert result.solver.objective == pytest.approx(result.plan.trajectory.effort(), rel=1e-6)
 
 
 @pytest.mark.parametrize("name", ["A", "B"])
 def test_cost_never_increases_as_n_or_k_grows(
-    name: str, request_path: dict[tuple[str, int, int], Planned]
+    name: str, request_path: dict[tuple[str, int, int], PlanResult]
 ) -> None:
     """On the request path (each family warm-started from the paper's optimum), and along the lattice
     (each family warm-started from its best smaller neighbour, where the guarantee is by construction)."""
-    cost = {(n, k): request_path[(name, n, k)].outcome.cost for n, k in product(U_DEGREES, W_EXTRAS)}
+    cost = {}
+    for n, k in product(U_DEGREES, W_EXTRAS):
+        plan = request_path[(name, n, k)].plan
+        assert plan is not None
+        cost[(n, k)] = plan.trajectory.effort()
     for (n, k), c in cost.items():
         if n > 4:
             assert c <= cost[(n - 1, k)] * (1.0 + 1e-7), (n, k)
@@ -356,23 +365,27 @@ def test_cost_never_increases_as_n_or_k_grows(
 def _lattice(
     name: str, objective: Objective, ns: tuple[int, ...], ks: tuple[int, ...]
 ) -> dict[tuple[int, int], float]:
-    """Dense costs over (n, k), each solved from the better of its smaller neighbours' optima."""
+    """Dense costs over (n, k), each solved from the better of its smaller neighbours' optima; (4, 0) is
+    the paper family's optimum as ``solver.plan`` gives it."""
     problem = _problem(name)
     limits = Limits(torque=(2.0, 1.0)) if objective is Objective.MIN_TIME else Limits()
-    paths: dict[tuple[int, int], FamilyOutcome] = {}
+    paper = _plan(name, FamilyShape(4, 0), objective=objective, limits=limits)
+    assert paper.plan is not None, paper.message
+    seed = (_path(paper, name), paper.plan.goal.theta0)
+    costs = {(4, 0): dense_cost(paper.plan.trajectory.segments[0], objective, limits)}
+    paths: dict[tuple[int, int], tuple[FamilyPath, float]] = {(4, 0): seed}
     for n, k in product(ns, ks):
-        prev = [paths[p] for p in ((n - 1, k), (n, k - 1)) if p in paths]
-        if prev:
-            best = min(prev, key=lambda o: o.cost)
-            assert best.path is not None
-            warm = FamilyStart.from_path(best.path, best.theta0_final)
-        else:
-            warm = FamilyStart.from_b4(problem, 0.0, problem.goal.theta0)
+        if (n, k) == (4, 0):
+            continue
+        prev = [p for p in ((n - 1, k), (n, k - 1)) if p in paths]
+        best = min(prev, key=lambda p: costs[p])
+        warm = FamilyStart.from_path(*paths[best])
         out = optimise_family(problem, FamilyShape(n, k), objective=objective, warm=warm, limits=limits,
                               duration=DURATION)  # fmt: skip
-        assert out.success, (n, k, out.status, out.detail)
-        paths[(n, k)] = out
-    return {key: o.cost for key, o in paths.items()}
+        assert out.success and out.path is not None, (n, k, out.status, out.detail)
+        paths[(n, k)] = (out.path, out.theta0_final)
+        costs[(n, k)] = out.cost
+    return costs
 
 
 @pytest.mark.parametrize("objective", [Objective.MIN_PEAK_TORQUE, Objective.MIN_TIME])
@@ -394,17 +407,16 @@ def test_peak_objectives_improve_monotonically_along_the_lattice(objective: Obje
 )
 def test_peak_objectives_beat_the_paper_family(objective: Objective, limits: Limits) -> None:
     paper = solver.plan(*CASES["A"], objective=objective, limits=limits)
-    result, outcome = plan_family(
-        TABLE1, *CASES["A"], shape=FamilyShape(6, 2), objective=objective, limits=limits
-    )
-    assert paper.plan is not None and result.plan is not None and outcome is not None, result.message
+    result = _plan("A", FamilyShape(6, 2), objective=objective, limits=limits)
+    assert paper.plan is not None and result.plan is not None, result.message
     assert_rest_to_rest(result, "A")
     if objective is Objective.MIN_PEAK_TORQUE:
         assert max(result.plan.peak_torque) < 0.9 * max(paper.plan.peak_torque)
-        assert outcome.cost == pytest.approx(max(result.plan.peak_torque), rel=1e-12)
+        # the NLP's peak (on its peak-refined nodes) is the dense peak, to the grid's resolution
+        assert result.solver.objective == pytest.approx(max(result.plan.peak_torque), rel=1e-3)
     else:
         assert result.plan.duration < 0.95 * paper.plan.duration
-        assert result.plan.duration == pytest.approx(outcome.cost, rel=1e-12)
+        assert result.solver.objective == pytest.approx(result.plan.duration, rel=1e-3)
         assert max(
             p / lim for p, lim in zip(result.plan.peak_torque, (2.0, 1.0), strict=True)
         ) == pytest.approx(1.0, rel=1e-6) or max(
@@ -427,7 +439,7 @@ def _assert_within(result: PlanResult, limits: Limits) -> None:
 
 @pytest.mark.parametrize("which", ["torque", "joint_rate"])
 def test_torque_and_rate_limits_hold_for_min_torque_squared(which: str) -> None:
-    free, _ = plan_family(TABLE1, *CASES["B"], shape=FamilyShape(6, 2))
+    free = _plan("B", FamilyShape(6, 2))
     assert free.plan is not None
     (t1, t2), (r1, r2) = free.plan.peak_torque, free.plan.peak_joint_rate
     limits = (
@@ -435,7 +447,7 @@ def test_torque_and_rate_limits_hold_for_min_torque_squared(which: str) -> None:
         if which == "torque"
         else Limits(joint_rate=(0.97 * r1, 0.97 * r2))
     )
-    result, _ = plan_family(TABLE1, *CASES["B"], shape=FamilyShape(6, 2), limits=limits)
+    result = _plan("B", FamilyShape(6, 2), limits=limits)
     assert result.plan is not None, result.message
     assert_rest_to_rest(result, "B")
     _assert_within(result, limits)
@@ -445,9 +457,9 @@ def test_torque_and_rate_limits_hold_for_min_torque_squared(which: str) -> None:
 def test_window_frees_the_final_attitude() -> None:
     start, goal = resolve_endpoints(TABLE1, *CASES["A"])
     window = solver.AttitudeWindow(goal.theta0 - 0.2, goal.theta0 + 0.2)
-    fixed, _ = plan_family(TABLE1, *CASES["A"], shape=FamilyShape(6, 1))
-    free, outcome = plan_family(TABLE1, *CASES["A"], shape=FamilyShape(6, 1), goal_attitude=window)
-    assert fixed.plan is not None and free.plan is not None and outcome is not None
+    fixed = _plan("A", FamilyShape(6, 1))
+    free = _plan("A", FamilyShape(6, 1), goal_attitude=window)
+    assert fixed.plan is not None and free.plan is not None
     assert window.lo <= free.plan.goal.theta0 <= window.hi
     m = free.plan.trajectory.evaluate(np.array([free.plan.duration]))
     assert m.theta0[0] == pytest.approx(free.plan.goal.theta0, abs=1e-9)
@@ -458,68 +470,62 @@ def test_window_frees_the_final_attitude() -> None:
 def test_refusals_and_statuses() -> None:
     problem = _problem("A")
     warm = FamilyStart.from_b4(problem, 0.0, problem.goal.theta0)
-    with pytest.raises(InputError):
-        optimise_family(problem, FamilyShape(5, 0), objective=Objective.FIXED_B4, warm=warm, limits=Limits(),
-                        duration=DURATION)  # fmt: skip
-    with pytest.raises(InputError):
-        optimise_family(problem, FamilyShape(5, 0), objective=Objective.MIN_TIME, warm=warm, limits=Limits(),
-                        duration=DURATION)  # fmt: skip
+    for shape, objective in ((FamilyShape(5, 0), Objective.FIXED_B4), (FamilyShape(5, 0), Objective.MIN_TIME),
+                             (FamilyShape(4, 0), Objective.MIN_TORQUE_SQUARED)):  # fmt: skip
+        with pytest.raises(InputError):
+            optimise_family(
+                problem, shape, objective=objective, warm=warm, limits=Limits(), duration=DURATION
+            )
     with pytest.raises(InputError):
         FamilyStart((1.0, 2.0, 3.0), (), 0.0).padded(FamilyShape(5, 0))
     # an elbow sign change and a singular end are refused with the planner's statuses
     r = math.radians
-    flip = SingleStepProblem(TABLE1, *resolve_endpoints(TABLE1, solver.JointConfig(0, 0, r(30)),
-                                                        solver.JointConfig(0, r(40), r(10))))  # fmt: skip
-    out = optimise_family(flip, FamilyShape(5, 1), objective=Objective.MIN_TORQUE_SQUARED, warm=warm,
-                          limits=Limits(), duration=DURATION)  # fmt: skip
-    assert out.status is PlanStatus.ELBOW_SIGN_CHANGE and out.path is None
+    flip = (solver.JointConfig(0, 0, r(30)), solver.JointConfig(0, r(40), r(-10)))
+    result = solver.plan(*flip, u_degree=5, w_extra=1, method=solver.Method.SINGLE_STEP)
+    assert result.status is PlanStatus.ELBOW_SIGN_CHANGE and result.plan is None
     singular_start, goal = resolve_endpoints(
         TABLE1, solver.JointConfig(0, 0, 0), solver.JointConfig(0, r(30), r(60))
     )
     bounds = solver.base_rotation_bounds(TABLE1, singular_start, goal)
     goal = solver.JointConfig(0.5 * (bounds.tight.lo + bounds.tight.hi), goal.theta1, goal.theta2)
-    result, _ = plan_family(TABLE1, singular_start, goal, shape=FamilyShape(5, 1))
+    result = solver.plan(singular_start, goal, u_degree=5, w_extra=1, method=solver.Method.SINGLE_STEP)
     assert result.status is PlanStatus.SINGULAR_ENDPOINT and result.plan is None
     # outside the bounds: refused before any solve
-    result, outcome = plan_family(TABLE1, CASES["A"][0], solver.JointConfig(r(170), r(-60), r(30)),
-                                  shape=FamilyShape(6, 2))  # fmt: skip
-    assert result.status is PlanStatus.OUTSIDE_BOUNDS and outcome is None
+    result = solver.plan(CASES["A"][0], solver.JointConfig(r(170), r(-60), r(30)), u_degree=6, w_extra=2)
+    assert result.status is PlanStatus.OUTSIDE_BOUNDS and result.solver.status == "not_run"
     # limits no family member meets
-    result, _ = plan_family(TABLE1, *CASES["A"], shape=FamilyShape(6, 2), limits=Limits(torque=(0.05, 0.05)))
-    assert result.status in (
-        PlanStatus.LIMITS_INFEASIBLE,
-        PlanStatus.SOLVER_FAILED,
-        PlanStatus.SOLVER_TIMEOUT,
-    )
+    result = _plan("A", FamilyShape(6, 2), limits=Limits(torque=(0.05, 0.05)))
+    assert result.status in (PlanStatus.LIMITS_INFEASIBLE, PlanStatus.SOLVER_FAILED)
     assert result.plan is None
 
 
-def test_iteration_limit_gives_a_timeout_status() -> None:
+def test_iteration_limit_is_a_solver_failure_not_a_timeout() -> None:
+    """Issue 11 item 3: IPOPT stopping at its iteration limit is SOLVER_FAILED (a retry fails the same
+    way), with IPOPT's own status in the message and the statistics; SOLVER_TIMEOUT means time ran out."""
     tight = solver.SolverSettings(max_iter=1)
-    result, outcome = plan_family(TABLE1, *CASES["B"], shape=FamilyShape(8, 4), settings=tight)
-    assert outcome is not None
-    assert result.status is PlanStatus.SOLVER_TIMEOUT and result.plan is None
-    assert outcome.stats.status == "Maximum_Iterations_Exceeded"
+    result = solver.plan(*CASES["B"], u_degree=8, w_extra=4, settings=tight, method=solver.Method.SINGLE_STEP)
+    assert result.status is PlanStatus.SOLVER_FAILED and result.plan is None
+    assert result.solver.status == "Maximum_Iterations_Exceeded"
+    assert "Maximum_Iterations_Exceeded" in result.message
 
 
 def test_nlp_is_built_once_per_structure() -> None:
-    plan_family(TABLE1, *CASES["A"], shape=FamilyShape(7, 3))
+    _plan("A", FamilyShape(7, 3))
     builds = family_solver_builds()
     for name in ("A", "B", "A"):
-        result, _ = plan_family(TABLE1, *CASES[name], shape=FamilyShape(7, 3))
-        assert result.success
+        assert _plan(name, FamilyShape(7, 3)).success
     assert family_solver_builds() == builds
 
 
 def test_plan_holds_the_family_segment() -> None:
-    result, outcome = plan_family(TABLE1, *CASES["B"], shape=FamilyShape(6, 2), samples=51)
-    assert result.plan is not None and outcome is not None and outcome.path is not None
+    result = _plan("B", FamilyShape(6, 2), samples=51)
+    assert result.plan is not None
     seg = result.plan.trajectory.segments[0]
     assert isinstance(seg, FamilySegment)
     assert seg.kind in tuple(solver.segments.SegmentKind)
     assert len(result.plan.samples) == 51
     assert result.plan.b4 is None and len(result.plan.coefficients) == 7
-    assert result.plan.coefficients == pytest.approx(outcome.path.absolute_u())
+    assert result.plan.coefficients == pytest.approx(seg.path.absolute_u())
     assert seg.theta0_end == pytest.approx(result.plan.goal.theta0)
     assert (seg.q2_start, seg.q2_end) == pytest.approx((result.plan.start.q2, result.plan.goal.q2))
     # a three-segment trajectory with it in the middle evaluates consistently

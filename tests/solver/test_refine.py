@@ -18,7 +18,6 @@ from scipy.integrate import solve_ivp
 
 import solver
 from solver import InputError, JointConfig, Limits, PlanStatus, resolve_endpoints
-from solver.families import FamilyShape, plan_family
 from solver.refine import (
     CollocationSegment,
     RefineOutcome,
@@ -33,6 +32,13 @@ from tests.solver.reference_optimum import FINER, reference_optimum
 
 DURATION = 10.0
 K = TABLE1.coefficients
+
+
+def _family(start: JointConfig, goal: JointConfig, u_degree: int, w_extra: int) -> solver.PlanResult:
+    """The min ∫τ² single step of the family (u_degree, w_extra), planned by solver.plan."""
+    return solver.plan(
+        start, goal, objective=solver.Objective.MIN_TORQUE_SQUARED, u_degree=u_degree, w_extra=w_extra
+    )
 
 
 @dataclass(frozen=True)
@@ -51,7 +57,7 @@ def cases() -> dict[str, Case]:
     for name in "AB":
         start, goal = resolve_endpoints(TABLE1, *CASES[name])
         paper = solver.plan(start, goal, objective=solver.Objective.MIN_TORQUE_SQUARED)
-        family, _ = plan_family(TABLE1, start, goal, shape=FamilyShape(8, 4))
+        family = _family(start, goal, 8, 4)
         assert paper.plan is not None and family.plan is not None
         refined = refine(TABLE1, start, goal, family.plan.trajectory, duration=DURATION)
         reference = reference_optimum(TABLE1, start, goal, family.plan.trajectory, duration=DURATION)
@@ -162,7 +168,7 @@ def test_torques_reach_the_goal_through_the_forward_dynamics(name: str, cases: d
 
 def test_torque_limits_hold() -> None:
     start, goal = resolve_endpoints(TABLE1, *CASES["A"])
-    family, _ = plan_family(TABLE1, start, goal, shape=FamilyShape(6, 2))
+    family = _family(start, goal, 6, 2)
     assert family.plan is not None
     free = refine(TABLE1, start, goal, family.plan.trajectory)
     (t1, t2), _ = Trajectory((_segment(free),)).peaks()
@@ -181,7 +187,7 @@ def test_torque_limits_hold() -> None:
 
 def test_window_and_duration() -> None:
     start, goal = resolve_endpoints(TABLE1, *CASES["B"])
-    family, _ = plan_family(TABLE1, start, goal, shape=FamilyShape(5, 1))
+    family = _family(start, goal, 5, 1)
     assert family.plan is not None
     fixed = refine(TABLE1, start, goal, family.plan.trajectory)
     window = solver.AttitudeWindow(goal.theta0 - 0.1, goal.theta0 + 0.1)
@@ -236,17 +242,19 @@ def test_plan_result_holds_the_collocation_segment(cases: dict[str, Case]) -> No
 
 def test_limits_statuses_and_cache() -> None:
     start, goal = resolve_endpoints(TABLE1, *CASES["B"])
-    family, _ = plan_family(TABLE1, start, goal, shape=FamilyShape(5, 0))
+    family = _family(start, goal, 5, 0)
     assert family.plan is not None
     refine(TABLE1, start, goal, family.plan.trajectory)
     builds = refine_solver_builds()
     again = refine(TABLE1, start, goal, family.plan.trajectory)
     assert again.success and refine_solver_builds() == builds
     stopped = refine(TABLE1, start, goal, family.plan.trajectory, settings=RefineSettings(max_iter=1))
-    assert stopped.status is PlanStatus.SOLVER_TIMEOUT and stopped.segment is None
+    # the iteration limit is a failure, not a timeout (issue 11 item 3), and says IPOPT's status
+    assert stopped.status is PlanStatus.SOLVER_FAILED and stopped.segment is None
+    assert stopped.stats.status == "Maximum_Iterations_Exceeded" and "Maximum_Iterations" in stopped.detail
     bounds = solver.base_rotation_bounds(TABLE1, start, goal)
     refused = build_refined_plan(stopped, start, goal, 11, bounds)
-    assert refused.status is PlanStatus.SOLVER_TIMEOUT and refused.plan is None
+    assert refused.status is PlanStatus.SOLVER_FAILED and refused.plan is None
     impossible = refine(TABLE1, start, goal, family.plan.trajectory, limits=Limits(torque=(0.01, 0.01)))
     assert impossible.status in (
         PlanStatus.LIMITS_INFEASIBLE,

@@ -1,0 +1,221 @@
+"""The one CasADi/IPOPT driver: build-once cache, a lock per solver, the deadline, statistics and the
+mapping of IPOPT's return status onto :class:`~solver.result.PlanStatus`.
+
+Every NLP in the core (single steps of every family, the collocation refinement) is an :class:`Nlp`:
+built once per structure through :func:`cached` (never per request), solved under its lock, stopped
+by an iteration callback when the request's deadline (an absolute :func:`time.monotonic` instant)
+passes. IPOPT's own ``max_cpu_time`` and ``max_wall_time`` bound each solve as configured; the
+deadline caps it further to what remains of the request's time.
+
+Status mapping (:func:`plan_status`): converged → OK; a time limit or the deadline → SOLVER_TIMEOUT
+(only then); an infeasible problem → LIMITS_INFEASIBLE under limits, else the caller's "no solution";
+anything else (the iteration limit, a restoration failure, ...) → SOLVER_FAILED, with IPOPT's own
+status in the detail and the statistics.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable, Hashable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+import casadi as ca
+import numpy as np
+import numpy.typing as npt
+
+from solver.result import PlanStatus, SolverStats
+
+__all__ = [
+    "CONVERGED",
+    "DEADLINE_STOP",
+    "TIME_LIMITS",
+    "Nlp",
+    "Run",
+    "Solve",
+    "cached",
+    "expired",
+    "ipopt_options",
+    "plan_status",
+    "solver_builds",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: IPOPT return statuses that count as a solution.
+CONVERGED = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
+#: IPOPT return statuses that mean a time limit was reached.
+TIME_LIMITS = frozenset({"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"})
+#: The status IPOPT reports when the deadline callback stopped it.
+DEADLINE_STOP = "User_Requested_Stop"
+
+
+def ipopt_options(max_iter: int, max_cpu_time: float, tol: float, acceptable_tol: float) -> dict[str, Any]:
+    """IPOPT's options for every solve here: silent, bounded in iterations, CPU and wall time [s]."""
+    return {
+        "ipopt.print_level": 0,
+        "print_time": 0,
+        "ipopt.sb": "yes",
+        "ipopt.max_iter": max_iter,
+        "ipopt.max_cpu_time": max_cpu_time,
+        "ipopt.max_wall_time": max_cpu_time,
+        "ipopt.tol": tol,
+        "ipopt.acceptable_tol": acceptable_tol,
+        "ipopt.mu_strategy": "adaptive",
+    }
+
+
+def expired(deadline: float | None) -> bool:
+    """True when the absolute :func:`time.monotonic` instant ``deadline`` has passed."""
+    return deadline is not None and time.monotonic() >= deadline
+
+
+class _DeadlineCallback(ca.Callback):
+    """IPOPT's iteration callback: asks it to stop once ``deadline`` has passed."""
+
+    def __init__(self, name: str, n_x: int, n_g: int, n_p: int) -> None:
+        ca.Callback.__init__(self)
+        self._sizes = {"x": n_x, "lam_x": n_x, "g": n_g, "lam_g": n_g, "p": n_p, "lam_p": n_p, "f": 1}
+        self.deadline: float | None = None
+        self.construct(name, {})
+
+    def get_n_in(self) -> int:
+        return int(ca.nlpsol_n_out())
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return str(ca.nlpsol_out(i))
+
+    def get_name_out(self, i: int) -> str:
+        return "stop"
+
+    def get_sparsity_in(self, i: int) -> Any:
+        n = self._sizes.get(str(ca.nlpsol_out(i)), 0)
+        return ca.Sparsity.dense(n) if n else ca.Sparsity(0, 0)
+
+    def eval(self, arg: Any) -> list[int]:
+        return [1 if expired(self.deadline) else 0]
+
+
+@dataclass(frozen=True)
+class Solve:
+    """One IPOPT solve: the solution ``x``, the objective ``f``, IPOPT's status, iterations, time [s]."""
+
+    x: FloatArray
+    f: float
+    status: str
+    iterations: int
+    elapsed: float
+
+    @property
+    def converged(self) -> bool:
+        """True when IPOPT converged and the solution is finite."""
+        return self.status in CONVERGED and bool(np.all(np.isfinite(self.x)))
+
+
+class Nlp:
+    """One built IPOPT solver with its lock (one solve at a time) and its deadline callback.
+
+    ``problem`` is CasADi's ``{"x", "p", "f", "g"}``; ``options`` IPOPT's (:func:`ipopt_options`).
+    ``check_every`` iterations the deadline is looked at.
+    """
+
+    def __init__(
+        self, name: str, problem: Mapping[str, Any], options: Mapping[str, Any], check_every: int = 1
+    ) -> None:
+        self.lock = threading.Lock()
+        x, p, g = problem["x"], problem["p"], problem["g"]
+        self._callback = _DeadlineCallback(f"{name}_deadline", int(x.numel()), int(g.numel()), int(p.numel()))
+        opts = {**options, "iteration_callback": self._callback, "iteration_callback_step": check_every}
+        self.solver = ca.nlpsol(name, "ipopt", dict(problem), opts)
+        self.n_x = int(x.numel())
+        self.n_g = int(g.numel())
+
+    def solve(self, deadline: float | None = None, **args: Any) -> Solve:
+        """Solve from ``x0`` with parameters ``p`` and bounds ``lbx``, ``ubx``, ``lbg``, ``ubg`` (CasADi's
+        names); stops when ``deadline`` passes. Call with :attr:`lock` held when the solver is shared."""
+        if expired(deadline):
+            x0 = np.asarray(args.get("x0", np.zeros(self.n_x)), dtype=float).ravel()
+            return Solve(x0, np.nan, DEADLINE_STOP, 0, 0.0)
+        self._callback.deadline = deadline
+        began = time.perf_counter()
+        try:
+            sol = self.solver(**args)
+        finally:
+            self._callback.deadline = None
+        elapsed = time.perf_counter() - began
+        stats = self.solver.stats()
+        return Solve(
+            np.asarray(sol["x"], dtype=float).ravel(),
+            float(sol["f"]),
+            str(stats.get("return_status", "unknown")),
+            int(stats.get("iter_count", 0)),
+            elapsed,
+        )
+
+
+@dataclass
+class Run:
+    """The statistics of several solves for one request (what :class:`SolverStats` reports)."""
+
+    status: str = "not_run"
+    iterations: int = 0
+    elapsed: float = 0.0
+    solves: list[Solve] = field(default_factory=list)
+
+    def add(self, solve: Solve) -> Solve:
+        """Count ``solve`` in; returns it."""
+        self.status = solve.status
+        self.iterations += solve.iterations
+        self.elapsed += solve.elapsed
+        self.solves.append(solve)
+        return solve
+
+    @property
+    def stats(self) -> SolverStats:
+        """The statistics as a plan result carries them."""
+        return SolverStats("ipopt", self.status, self.iterations, self.elapsed)
+
+
+def plan_status(
+    status: str, *, limited: bool, no_solution: PlanStatus = PlanStatus.NO_SINGLE_STEP_SOLUTION
+) -> tuple[PlanStatus, str]:
+    """The plan status and detail for IPOPT's return ``status`` (see the module docstring)."""
+    if status in CONVERGED:
+        return PlanStatus.OK, ""
+    if status in TIME_LIMITS:
+        return PlanStatus.SOLVER_TIMEOUT, f"IPOPT stopped at its time limit ({status})"
+    if status == DEADLINE_STOP:
+        return PlanStatus.SOLVER_TIMEOUT, "the request's deadline passed during the solve"
+    if status == "Infeasible_Problem_Detected":
+        return (PlanStatus.LIMITS_INFEASIBLE if limited else no_solution), f"IPOPT: {status}"
+    return PlanStatus.SOLVER_FAILED, f"IPOPT gave up: {status}"
+
+
+K = TypeVar("K", bound=Hashable)
+N = TypeVar("N")
+
+_cache: dict[Hashable, Any] = {}
+_cache_lock = threading.Lock()
+_builds: dict[str, int] = {}
+
+
+def cached(kind: str, key: K, build: Callable[[K], N]) -> N:
+    """The solver of ``kind`` for ``key``, built by ``build(key)`` on first use (once, even under
+    threads) and kept for the life of the process."""
+    with _cache_lock:
+        full = (kind, key)
+        nlp = _cache.get(full)
+        if nlp is None:
+            nlp = build(key)
+            _cache[full] = nlp
+            _builds[kind] = _builds.get(kind, 0) + 1
+        return nlp
+
+
+def solver_builds(kind: str | None = None) -> int:
+    """How many solvers of ``kind`` (all kinds when None) were built in this process."""
+    return sum(_builds.values()) if kind is None else _builds.get(kind, 0)
