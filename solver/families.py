@@ -46,7 +46,7 @@ from solver.errors import InputError
 from solver.kinematics import JointConfig
 from solver.model import Coefficients
 from solver.motion import Motion, motion_from_paths
-from solver.nlp import Nlp, Run, cached, plan_status, solver_builds
+from solver.nlp import Nlp, Run, balanced_duration, cached, plan_status, solver_builds
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
@@ -791,7 +791,7 @@ def _optimise(
         return [
             k.alpha0, k.alpha1, k.alpha2, k.alpha3,
             problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
-            float(problem.sigma), a_scale, duration,
+            float(problem.sigma), a_scale, t_nlp,
             1.0 - min(margin, 0.5 * (1.0 - ends)),
             tref[0], tref[1], rlim[0], rlim[1],
             tref[0] * safe, tref[1] * safe, rlim[0] * safe, rlim[1] * safe,
@@ -812,6 +812,10 @@ def _optimise(
     run = Run()
     margin = settings.margin
     cert: FamilyCertificate | None = None
+    t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
+    if objective is Objective.MIN_TIME or not limited:
+        p0 = _warm_epigraph(problem, shape, (u0, w0, float(z0[-2])), duration, tref, rlim, limits)
+        t_nlp = balanced_duration(duration, p0)
     z = np.asarray(z0, dtype=float)
     for _attempt in range(2):  # the second attempt only if the exact certificate fails the first
         params = base(margin) + uniform
@@ -819,7 +823,7 @@ def _optimise(
         with nlp.lock:
             for stage in range(2 if key.peak_nodes else 1):
                 if stage == 1:
-                    seg1 = FamilySegment(_path_of(problem, shape, z, a_scale), duration, 0.0, 0.0, 0.0)
+                    seg1 = FamilySegment(_path_of(problem, shape, z, a_scale), t_nlp, 0.0, 0.0, 0.0)
                     grid = peak_grid(seg1, key.peak_nodes, tref, rlim, key.rate_limits)
                     params = base(margin) + grid.tolist()
                 start = first if stage == 0 else z.tolist()
@@ -840,10 +844,16 @@ def _optimise(
         if cert.satisfied:
             break
         margin = 10.0 * margin + 1e-3
+    # For ∫τ² the Gauss–Legendre cost is the dense one (to ~1e-9), so a clearly better NLP optimum than
+    # the warm start needs no dense check (both measured by the NLP, at its duration).
+    decisive = objective is Objective.MIN_TORQUE_SQUARED and nlp_cost < cost0 * (1.0 - 1e-6)
+    ratio = t_nlp / duration  # torques scale as 1/T², ∫τ² dt as 1/T³ (docs/method.md fact 5)
     if objective is Objective.MIN_PEAK_TORQUE:
-        nlp_cost = math.sqrt(nlp_cost)
+        nlp_cost = math.sqrt(nlp_cost) * ratio**2
     elif objective is Objective.MIN_TIME:
-        nlp_cost = duration * nlp_cost**0.25
+        nlp_cost = t_nlp * nlp_cost**0.25
+    else:
+        nlp_cost *= ratio**3
     solver_stats = replace(run.stats, objective=nlp_cost)
     theta0_final = float(z[nlp.n_z - 2])
 
@@ -869,9 +879,7 @@ def _optimise(
         return outcome(PlanStatus.SOLVER_FAILED, detail, certificate=cert)
     seg, cost = _finish(problem, path, objective, limits, duration)
     kept = False
-    # The warm start is a feasible member too: keep it if it is better on the dense grid. For ∫τ² the
-    # Gauss–Legendre cost is the dense one (to ~1e-9), so a clearly better NLP optimum needs no check.
-    decisive = objective is Objective.MIN_TORQUE_SQUARED and nlp_cost < cost0 * (1.0 - 1e-6)
+    # The warm start is a feasible member too: keep it if it is better on the dense grid.
     if gmax0 <= 0.0 and not decisive:
         warm_path = FamilyPath.of(problem, shape, u0, w0, float(z0[nlp.n_z - 2]))
         warm_cert = warm_path.certify()
@@ -890,6 +898,28 @@ def _optimise(
         cost=cost,
         kept_warm_start=kept,
     )
+
+
+def _warm_epigraph(
+    problem: SingleStepProblem,
+    shape: FamilyShape,
+    warm: tuple[tuple[float, ...], tuple[float, ...], float],
+    duration: float,
+    tref: tuple[float, float],
+    rlim: tuple[float, float],
+    limits: Limits,
+) -> float:
+    """The squared peak ratio max (τj/refj)² (and (q̇j/q̇max_j)⁴ under rate limits) of the warm start
+    (u-, w-coefficients, θ0_fin) at ``duration`` on the dense grid; inf when it cannot be flown."""
+    path = FamilyPath.of(problem, shape, *warm)
+    if not path.certify().satisfied:
+        return math.inf
+    (t1, t2), (r1, r2) = Trajectory((FamilySegment(path, duration, 0.0, 0.0, 0.0),)).peaks()
+    with np.errstate(over="ignore"):
+        terms = [np.square(t1 / tref[0]), np.square(t2 / tref[1])]
+        if limits.joint_rate is not None:
+            terms += [np.power(r1 / rlim[0], 4), np.power(r2 / rlim[1], 4)]
+    return float(np.max(terms))
 
 
 def _finish(

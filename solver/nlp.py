@@ -15,6 +15,7 @@ status in the detail and the statistics.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections.abc import Callable, Hashable, Mapping
@@ -34,6 +35,7 @@ __all__ = [
     "Nlp",
     "Run",
     "Solve",
+    "balanced_duration",
     "cached",
     "expired",
     "ipopt_options",
@@ -64,6 +66,17 @@ def ipopt_options(max_iter: int, max_cpu_time: float, tol: float, acceptable_tol
         "ipopt.acceptable_tol": acceptable_tol,
         "ipopt.mu_strategy": "adaptive",
     }
+
+
+def balanced_duration(duration: float, epigraph: float) -> float:
+    """The duration [s] at which to solve an NLP whose optimal path does not depend on the duration
+    (no limits, or ``min_time``; docs/method.md fact 5): T·2^k with k chosen so that the warm start's
+    squared peak ratio ``epigraph`` (P ∝ T⁻⁴) lands near 1, or T itself when P already lies in
+    [1e-6, 1e6] (well-scaled requests are solved exactly as posed). Powers of two keep the
+    arithmetic exact; this is what lets a 0.01 s manoeuvre, or a system of 1e7 kg links, converge."""
+    if not (math.isfinite(epigraph) and epigraph > 0.0) or 1e-6 <= epigraph <= 1e6:
+        return duration
+    return math.ldexp(duration, round(math.log(epigraph) / math.log(16.0)))
 
 
 def expired(deadline: float | None) -> bool:

@@ -20,7 +20,7 @@ from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
-from solver.nlp import Nlp, Run, cached, plan_status
+from solver.nlp import Nlp, Run, balanced_duration, cached, plan_status
 from solver.nlp import solver_builds as _solver_builds
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
@@ -179,7 +179,7 @@ def optimise_single_step(
         return [
             k.alpha0, k.alpha1, k.alpha2, k.alpha3,
             problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
-            float(problem.sigma), b4_scale, duration,
+            float(problem.sigma), b4_scale, t_nlp,
             0.0, 1.0 - min(margin, 0.5 * (1.0 - ends)),
             tref[0], tref[1], rlim[0], rlim[1],
             tref[0] * safe, tref[1] * safe, rlim[0] * safe, rlim[1] * safe,
@@ -203,6 +203,13 @@ def optimise_single_step(
     margin = settings.margin
     run = Run()
     limited = limits.torque is not None or limits.joint_rate is not None
+    t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
+    if objective is Objective.MIN_TIME or not limited:
+        tau0, rate0 = nlp.profile(z0, params(margin, uniform))
+        p0 = _epigraph_start(
+            Objective.MIN_TIME, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits
+        )
+        t_nlp = balanced_duration(duration, p0)
     z = np.asarray(z0, dtype=float)
     for _attempt in range(2):  # the second attempt only if the exact certificate fails the first
         p = params(margin, uniform)

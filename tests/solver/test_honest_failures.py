@@ -1,0 +1,145 @@
+"""Issue 11, the solver side: no overflow, statuses that say what happened, the request deadline, and
+well-posed problems that converge however they are scaled. Every request goes through solver.plan."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import pytest
+
+import solver
+from solver import (
+    Body,
+    InputError,
+    JointConfig,
+    Limits,
+    Method,
+    Objective,
+    PlanStatus,
+    SolverSettings,
+    System,
+)
+from solver.nlp import solver_builds
+from tests.paper_cases import CASES, TABLE1
+
+r = math.radians
+
+#: The README's request: example A with the start in end-effector form.
+README_START = solver.EndEffectorConfig(r(-50.0), 1.26, 1.28, 1)
+README_GOAL = JointConfig(0.0, r(-60.0), r(30.0))
+
+
+# item 1: arithmetic never overflows; limits outside a physical range are refused naming the field
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"torque": (1e-160, 1e-160)}, "limits.torque[0]"),
+        ({"torque": (1.0, 1e7)}, "limits.torque[1]"),
+        ({"joint_rate": (1e-9, 1.0)}, "limits.joint_rate[0]"),
+        ({"joint_rate": (1.0, 1e4)}, "limits.joint_rate[1]"),
+    ],
+)
+def test_limits_outside_a_physical_range_are_refused(
+    kwargs: dict[str, tuple[float, float]], field: str
+) -> None:
+    with pytest.raises(InputError) as err:
+        Limits(**kwargs)  # type: ignore[arg-type]
+    assert err.value.field == field
+    assert "must be in [" in err.value.rule
+
+
+@pytest.mark.parametrize("objective", [Objective.MIN_TIME, Objective.MIN_PEAK_TORQUE])
+def test_the_smallest_allowed_limits_plan_or_fail_with_a_status(objective: Objective) -> None:
+    """At 1e-6 N m (the edge of the range) min_time gives a finite (long) duration; min_peak_torque over
+    10 s cannot meet it and says so. Neither raises (the old code raised OverflowError for 1e-160)."""
+    result = solver.plan(*CASES["A"], objective=objective, limits=Limits(torque=(1e-6, 1e-6)), samples=11)
+    if objective is Objective.MIN_TIME:
+        assert result.status is PlanStatus.OK, result.message
+        assert result.plan is not None and math.isfinite(result.plan.duration)
+        assert max(result.plan.peak_torque) <= 1e-6 * (1 + 1e-6)
+    else:
+        assert result.status is PlanStatus.LIMITS_INFEASIBLE and result.plan is None
+
+
+# item 3: an iteration limit is a failure, not a timeout; well-posed problems converge at any scale
+
+
+def test_iteration_limit_of_the_paper_family_is_solver_failed() -> None:
+    result = solver.plan(*CASES["A"], settings=SolverSettings(max_iter=2), method=Method.SINGLE_STEP)
+    assert result.status is PlanStatus.SOLVER_FAILED
+    assert result.solver.status == "Maximum_Iterations_Exceeded"
+    assert "Maximum_Iterations_Exceeded" in result.message
+
+
+def test_a_short_duration_plans_the_same_path() -> None:
+    """The path does not depend on T (docs/method.md fact 5): at 0.01 s the README's request is one
+    smooth step with the b4 of the 10 s plan, and torques 1e6 times larger (fact 5: as 1/T²)."""
+    slow = solver.plan(README_START, README_GOAL, duration=10.0, samples=11)
+    fast = solver.plan(README_START, README_GOAL, duration=0.01, samples=11)
+    assert slow.plan is not None and fast.plan is not None, fast.message
+    assert fast.plan.method is Method.SINGLE_STEP
+    assert slow.plan.b4 is not None and fast.plan.b4 is not None
+    assert fast.plan.b4 == pytest.approx(slow.plan.b4, rel=1e-6)
+    for f, s in zip(fast.plan.peak_torque, slow.plan.peak_torque, strict=True):
+        assert f == pytest.approx(s * 1e6, rel=1e-5)
+
+
+def test_a_system_of_extreme_masses_plans_the_single_step_feasibility_promises() -> None:
+    bodies = TABLE1.bodies
+    masses = (1e-3, 1e7, 1e7)
+    system = System(tuple(Body(m, b.inertia, b.l, b.r) for m, b in zip(masses, bodies, strict=True)))  # type: ignore[arg-type]
+    start, goal = CASES["A"]
+    assert solver.feasibility(system, start, goal).verdict is solver.Verdict.SINGLE_STEP
+    result = solver.plan(start, goal, system=system, method=Method.SINGLE_STEP, samples=11)
+    assert result.status is PlanStatus.OK, result.message
+    assert result.plan is not None and result.plan.certificate.satisfied
+    assert result.plan.goal.theta0 == pytest.approx(goal.theta0, abs=1e-9)
+
+
+# item 4: the request's deadline
+
+
+def _rich_refined(deadline: float | None) -> solver.PlanResult:
+    return solver.plan(
+        *CASES["B"],
+        objective=Objective.MIN_TORQUE_SQUARED,
+        u_degree=8,
+        w_extra=4,
+        refine=True,
+        samples=11,
+        settings=SolverSettings(deadline=deadline),
+    )
+
+
+def test_a_small_deadline_answers_solver_timeout_promptly() -> None:
+    assert _rich_refined(None).success  # builds (and caches) every solver the request needs
+    builds = solver_builds()
+    budget = 0.02
+    began = time.monotonic()
+    result = _rich_refined(began + budget)
+    elapsed = time.monotonic() - began
+    assert result.status is PlanStatus.SOLVER_TIMEOUT and result.plan is None
+    assert elapsed < 10 * budget + 0.1  # loose: the solve stops at the deadline, not at its own limits
+    assert solver_builds() == builds  # the deadline is not part of the solvers' cache key
+
+
+def test_a_deadline_already_passed_solves_nothing() -> None:
+    result = solver.plan(*CASES["A"], settings=SolverSettings(deadline=time.monotonic() - 1.0))
+    assert result.status is PlanStatus.SOLVER_TIMEOUT and result.solver.status == "not_run"
+
+
+def test_a_generous_deadline_changes_nothing() -> None:
+    free = solver.plan(*CASES["A"], samples=11)
+    bounded = solver.plan(*CASES["A"], samples=11, settings=SolverSettings(deadline=time.monotonic() + 60.0))
+    assert free.plan is not None and bounded.plan is not None
+    assert bounded.plan.b4 == free.plan.b4
+
+
+@pytest.mark.parametrize("deadline", [math.nan, math.inf, "soon"])
+def test_a_deadline_must_be_a_finite_instant(deadline: object) -> None:
+    with pytest.raises(InputError) as err:
+        SolverSettings(deadline=deadline)  # type: ignore[arg-type]
+    assert err.value.field == "settings.deadline"
