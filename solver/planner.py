@@ -38,6 +38,10 @@ class PlanningProblem:
     (4, 0 is the paper's); ``refine`` (``min_torque_squared`` only) polishes the polynomial plan by
     direct collocation of the free-floating dynamics (:mod:`solver.refine`).
 
+    ``refine_settings`` sets the collocation's mesh and certificate tolerances (default: the solver
+    settings' iteration and time limits). A refinement that fails leaves the polynomial plan, with
+    ``PlanResult.refinement`` saying why.
+
     ``goal_attitude`` None asks for the goal's θ0 exactly; an :class:`AttitudeWindow` leaves θ0_fin free
     within it (the goal's θ0 is then ignored). ``b4`` is needed by, and only used with,
     ``Objective.FIXED_B4``. ``duration`` is the manoeuvre time [s] (for ``min_time``: ignored, the
@@ -58,6 +62,7 @@ class PlanningProblem:
     u_degree: int = 4
     w_extra: int = 0
     refine: bool = False
+    refine_settings: RefineSettings | None = None
 
     @property
     def shape(self) -> FamilyShape:
@@ -89,6 +94,8 @@ class PlanningProblem:
             )
         if not isinstance(self.refine, bool):
             raise InputError("refine", self.refine, "must be true or false")
+        if self.refine_settings is not None and not isinstance(self.refine_settings, RefineSettings):
+            raise InputError("refine_settings", self.refine_settings, "must be a RefineSettings")
         if self.refine and self.objective is not Objective.MIN_TORQUE_SQUARED:
             raise InputError("refine", self.refine, "refine needs objective min_torque_squared")
 
@@ -117,7 +124,9 @@ class PlanningProblem:
             duration=self.duration,
             limits=self.limits,
             window=self.goal_attitude,
-            settings=RefineSettings(max_iter=self.settings.max_iter, max_cpu_time=self.settings.max_cpu_time),
+            settings=self.refine_settings
+            if self.refine_settings is not None
+            else RefineSettings(max_iter=self.settings.max_iter, max_cpu_time=self.settings.max_cpu_time),
             deadline=deadline,
         )
         if refined.status is PlanStatus.SOLVER_TIMEOUT and expired(deadline):
@@ -308,6 +317,7 @@ def plan(
     u_degree: int = 4,
     w_extra: int = 0,
     refine: bool = False,
+    refine_settings: RefineSettings | None = None,
 ) -> PlanResult:
     """Plan a manoeuvre from ``start`` to ``goal``; see :class:`PlanningProblem` for the arguments.
 
@@ -329,4 +339,5 @@ def plan(
         u_degree=u_degree,
         w_extra=w_extra,
         refine=refine,
+        refine_settings=refine_settings,
     ).solve()

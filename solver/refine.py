@@ -30,7 +30,7 @@ The certificate (:class:`MomentumCertificate`) is the momentum residual of the f
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Any
 
@@ -45,7 +45,7 @@ from solver.errors import InputError
 from solver.kinematics import JointConfig
 from solver.model import Coefficients, System
 from solver.motion import Motion, motion_from_paths
-from solver.nlp import Nlp, Run, cached, ipopt_options, plan_status, solver_builds
+from solver.nlp import Nlp, Run, cached, expired, ipopt_options, plan_status, solver_builds
 from solver.problem import AttitudeWindow, Limits
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import SegmentKind, Trajectory
@@ -65,6 +65,9 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Limits are enforced at the collocation points this much inside, so that the dense check passes.
 LIMIT_SAFETY = 1e-3
+#: Times the mesh is doubled when the momentum certificate fails on the coarse one.
+MESH_DOUBLINGS = 2
+_MAX_INTERVALS = 2000
 #: Solves at most, tightening the bounds when the dense peaks exceed a limit between collocation points.
 _LIMIT_PASSES = 3
 
@@ -465,11 +468,50 @@ def refine(
     them (0.1% inside); if the dense peaks of the result still exceed a limit, the bounds are tightened
     by the excess and the NLP re-solved from its solution (at most three solves). The caller's dense
     limit check remains the judge. ``deadline`` (a :func:`time.monotonic` instant) stops the solve.
-    The outcome's certificate must be satisfied for the status to be OK.
+    The outcome's certificate must be satisfied for the status to be OK; when it fails, the mesh is
+    refined (twice the intervals, at most :data:`MESH_DOUBLINGS` times).
     """
     duration = check_duration(duration)
     limits = limits if limits is not None else Limits()
     settings = settings if settings is not None else RefineSettings()
+    outcome = _refine_on_mesh(system, start, goal, initial, duration, limits, window, settings, deadline)
+    # A certificate that fails on the momentum residual or the θ0 drift is the mesh's error between
+    # collocation points (large or fast motions): solve again on twice the intervals, warm-started from
+    # the coarse solution, up to MESH_DOUBLINGS times.
+    for _doubling in range(MESH_DOUBLINGS):
+        coarse, segment = outcome, outcome.segment
+        if outcome.success or outcome.certificate is None or segment is None or expired(deadline):
+            break
+        if settings.intervals * 2 > _MAX_INTERVALS:
+            break
+        settings = replace(settings, intervals=settings.intervals * 2)
+        warm = Trajectory((segment,))
+        outcome = _refine_on_mesh(system, start, goal, warm, duration, limits, window, settings, deadline)
+        outcome = replace(outcome, stats=_merged(coarse.stats, outcome.stats))
+    return outcome
+
+
+def _merged(first: SolverStats, second: SolverStats) -> SolverStats:
+    """The statistics of two solves in a row (the second's status)."""
+    return replace(
+        second,
+        iterations=first.iterations + second.iterations,
+        solve_time=first.solve_time + second.solve_time,
+    )
+
+
+def _refine_on_mesh(
+    system: System,
+    start: JointConfig,
+    goal: JointConfig,
+    initial: Trajectory,
+    duration: float,
+    limits: Limits,
+    window: AttitudeWindow | None,
+    settings: RefineSettings,
+    deadline: float | None,
+) -> RefineOutcome:
+    """One refinement on the mesh of ``settings`` (see :func:`refine`)."""
     k = system.coefficients
     limited = limits.torque is not None or limits.joint_rate is not None
     nlp = _collocation(settings.intervals, settings.degree, limited, settings)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import time
 
+import numpy as np
 import pytest
 
 import solver
@@ -46,7 +47,7 @@ def test_limits_outside_a_physical_range_are_refused(
     kwargs: dict[str, tuple[float, float]], field: str
 ) -> None:
     with pytest.raises(InputError) as err:
-        Limits(**kwargs)  # type: ignore[arg-type]
+        Limits(**kwargs)
     assert err.value.field == field
     assert "must be in [" in err.value.rule
 
@@ -143,3 +144,67 @@ def test_a_deadline_must_be_a_finite_instant(deadline: object) -> None:
     with pytest.raises(InputError) as err:
         SolverSettings(deadline=deadline)  # type: ignore[arg-type]
     assert err.value.field == "settings.deadline"
+
+
+# item 6: a refinement that fails leaves the polynomial plan, flagged
+
+#: Seeded valid refine requests that used to fail the momentum certificate on the 20-interval mesh
+#: (found by the search in test_seeded_refine_requests_all_refine): the mesh error between collocation
+#: points of a large, fast motion; twice the intervals pass.
+MESH_CASE = (
+    JointConfig(-0.7597194561131462, 2.9810701727162243, 5.8565798589128155),
+    JointConfig(3.0521494060551833, -2.8636440198362023, -1.216300697778987),
+    5.732481267996989,
+)
+
+
+def _refined(start: JointConfig, goal: JointConfig, duration: float, **kwargs: object) -> solver.PlanResult:
+    return solver.plan(
+        start, goal, duration=duration, objective=Objective.MIN_TORQUE_SQUARED, refine=True, samples=11,
+        **kwargs,  # type: ignore[arg-type]
+    )  # fmt: skip
+
+
+def test_a_large_fast_motion_refines_on_a_finer_mesh() -> None:
+    result = _refined(*MESH_CASE)
+    assert result.status is PlanStatus.OK and result.plan is not None
+    assert result.refinement is not None and result.refinement.converged, result.refinement
+    assert result.plan.trajectory.segments[0].kind is solver.SegmentKind.COLLOCATION
+    assert result.plan.certificate.satisfied
+
+
+def test_a_failed_refinement_returns_the_unrefined_plan_flagged() -> None:
+    strict = solver.RefineSettings(momentum_tol=1e-14)  # no mesh reaches it
+    result = _refined(*MESH_CASE, refine_settings=strict)
+    unrefined = solver.plan(
+        *MESH_CASE[:2], duration=MESH_CASE[2], objective=Objective.MIN_TORQUE_SQUARED, samples=11
+    )
+    assert result.status is PlanStatus.OK and result.plan is not None and unrefined.plan is not None
+    assert result.refinement is not None and not result.refinement.converged
+    assert "momentum certificate" in result.refinement.reason
+    assert result.plan.coefficients == unrefined.plan.coefficients  # the polynomial plan itself
+    assert solver.plan(*CASES["A"], samples=11).refinement is None  # not asked, not reported
+
+
+def test_seeded_refine_requests_all_refine() -> None:
+    """20 seeded random valid requests (Table 1, θ0_fin inside the tight bounds, 2..20 s) that plan
+    without refine: each refines (on main, 3 of the first 40 such requests of this seed failed)."""
+    rng = np.random.default_rng(11)
+    done = 0
+    while done < 20:
+        th1a, th1b = rng.uniform(-math.pi, math.pi, 2)
+        sign = rng.choice([-1, 1])
+        q2a, q2b = sign * rng.uniform(0.2, 2.9, 2)
+        start = JointConfig(float(rng.uniform(-1, 1)), float(th1a), float(th1a + q2a))
+        bounds = solver.base_rotation_bounds(TABLE1, start, JointConfig(0.0, float(th1b), float(th1b + q2b)))
+        goal = JointConfig(start.theta0 + float(rng.uniform(bounds.tight.lo, bounds.tight.hi)), float(th1b),
+                           float(th1b + q2b))  # fmt: skip
+        duration = float(rng.uniform(2, 20))
+        if not solver.plan(
+            start, goal, duration=duration, objective=Objective.MIN_TORQUE_SQUARED, samples=11
+        ).success:
+            continue
+        done += 1
+        result = _refined(start, goal, duration)
+        assert result.success and result.refinement is not None, result.message
+        assert result.refinement.converged, (start, goal, duration, result.refinement.reason)
