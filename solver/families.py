@@ -52,6 +52,7 @@ from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import Segment, SegmentKind, Trajectory
 from solver.single_step import SingleStepProblem
+from solver.transform import theta0_of_u, x_of_v
 
 __all__ = [
     "U_DEGREES",
@@ -246,8 +247,8 @@ def _profile(
     dd_w = h * horner(derivative(ds_coef), tau) / (duration * duration)
     du = derivative(ucoef)
     ddu = derivative(du)
-    scale = 1.0 / (2.0 * k.alpha3)
-    x = (-horner(du, xi) / h - k.alpha1) * scale
+    scale = 1.0 / (2.0 * k.alpha3)  # dx/dv
+    x = x_of_v(k, -horner(du, xi) / h)
     x_w = -horner(ddu, xi) / (h * h) * scale
     x_ww = -horner(derivative(ddu), xi) / (h * h * h) * scale
     s2 = sigma * root(1.0 - x * x)
@@ -384,7 +385,7 @@ class FamilyPath:
 
     def x(self, xi: Any) -> Any:
         """x = (v − α1)/(2 α3) = cos q2 at ξ (v = −du/dw)."""
-        return (-horner(derivative(self.u_coefficients), xi) / self.h - self.k.alpha1) / (2.0 * self.k.alpha3)
+        return x_of_v(self.k, -horner(derivative(self.u_coefficients), xi) / self.h)
 
     def s(self, tau: Any) -> Any:
         """s(τ), so that w = w_in + h s(t/T)."""
@@ -501,7 +502,7 @@ class FamilySegment:
         s2 = np.asarray(prof.s2, dtype=float)
         q2 = p.sigma * np.arccos(c2)
         theta1 = p.w_in + p.h * np.asarray(prof.xi, dtype=float)
-        theta0 = (p.u(prof.xi) - k.alpha2 * (theta1 + q2) - k.alpha3 * s2) / k.alpha0
+        theta0 = theta0_of_u(k, p.u(prof.xi), theta1 + q2, s2)
         return motion_from_paths(
             k,
             t,
@@ -690,7 +691,7 @@ class _Member:
 
     def x(self, xi: Any) -> Any:
         """x = cos q2 at ξ."""
-        return (-horner(derivative(self.ucoef), xi) / self.h - self.k.alpha1) / (2.0 * self.k.alpha3)
+        return x_of_v(self.k, -horner(derivative(self.ucoef), xi) / self.h)
 
 
 def _member(key: _Structure, z: Any, p: Any) -> _Member:

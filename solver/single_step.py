@@ -22,6 +22,7 @@ from solver.model import System
 from solver.polynomial import QuarticPath
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import LockedElbowSegment, QuarticSegment, Segment, Trajectory
+from solver.transform import u_of, v_of_x
 
 __all__ = ["SingleStepProblem", "check_duration", "check_samples", "plan_single_step"]
 
@@ -96,9 +97,9 @@ class SingleStepProblem:
         self.h = goal.theta1 - start.theta1
         self.sigma = -1 if (self.q2_in < 0.0 or self.q2_fin < 0.0) else 1
         k = self.k
-        self.u_in = k.alpha0 * start.theta0 + k.alpha2 * start.theta2 + k.alpha3 * math.sin(self.q2_in)
-        self.v_in = k.alpha1 + 2.0 * k.alpha3 * math.cos(self.q2_in)
-        self.v_fin = k.alpha1 + 2.0 * k.alpha3 * math.cos(self.q2_fin)
+        self.u_in = u_of(k, start.theta0, start.theta2, math.sin(self.q2_in))
+        self.v_in = v_of_x(k, math.cos(self.q2_in))
+        self.v_fin = v_of_x(k, math.cos(self.q2_fin))
         #: u_fin without its α0 θ0_fin term.
         self.u_fin_rest = k.alpha2 * goal.theta2 + k.alpha3 * math.sin(self.q2_fin)
         c_in, c_fin = math.cos(self.q2_in), math.cos(self.q2_fin)
