@@ -53,6 +53,7 @@ from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import Segment, SegmentKind, Trajectory
 from solver.single_step import SingleStepProblem
 from solver.transform import theta0_of_u, x_of_v
+from solver.validation import check_choice
 
 __all__ = [
     "U_DEGREES",
@@ -126,11 +127,7 @@ class FamilyShape:
 
     def __post_init__(self) -> None:
         for name, allowed in (("u_degree", U_DEGREES), ("w_extra", W_EXTRAS)):
-            value = getattr(self, name)
-            integer = isinstance(value, int | np.integer) and not isinstance(value, bool)
-            if not integer or int(value) not in allowed:
-                raise InputError(name, value, f"must be an integer from {allowed[0]} to {allowed[-1]}")
-            object.__setattr__(self, name, int(value))
+            object.__setattr__(self, name, check_choice(name, getattr(self, name), allowed))
 
     @property
     def u_free(self) -> int:

@@ -16,6 +16,7 @@ import numpy.typing as npt
 
 from solver.errors import InputError
 from solver.model import System
+from solver.validation import check_real
 
 __all__ = [
     "Configuration",
@@ -37,14 +38,6 @@ def wrap_angle(angle: float) -> float:
     """``angle`` wrapped to (−π, π]."""
     wrapped = math.remainder(angle, 2.0 * math.pi)
     return math.pi if wrapped == -math.pi else wrapped
-
-
-def _finite(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(name, value, "must be a real number")
-    if not math.isfinite(value):
-        raise InputError(name, value, "must be a finite number (not NaN or infinity)")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -99,9 +92,9 @@ def inverse_kinematics(system: System, config: EndEffectorConfig, field: str = "
 
     θ1 is returned in (−π, π]; q2 = σ·acos((r² − b² − c²)/(2bc)), θ2 = θ1 + q2.
     """
-    theta0 = _finite(f"{field}.theta0", config.theta0)
-    x = _finite(f"{field}.x", config.x)
-    y = _finite(f"{field}.y", config.y)
+    theta0 = check_real(f"{field}.theta0", config.theta0)
+    x = check_real(f"{field}.x", config.x)
+    y = check_real(f"{field}.y", config.y)
     if isinstance(config.elbow, bool) or config.elbow not in (1, -1):
         raise InputError(f"{field}.elbow", config.elbow, "must be +1 (q2 >= 0) or -1 (q2 <= 0)")
     k = system.coefficients
@@ -125,9 +118,9 @@ def _to_joint(system: System, config: Configuration, field: str) -> JointConfig:
         return inverse_kinematics(system, config, field)
     if isinstance(config, JointConfig):
         return JointConfig(
-            _finite(f"{field}.theta0", config.theta0),
-            _finite(f"{field}.theta1", config.theta1),
-            _finite(f"{field}.theta2", config.theta2),
+            check_real(f"{field}.theta0", config.theta0),
+            check_real(f"{field}.theta1", config.theta1),
+            check_real(f"{field}.theta2", config.theta2),
         )
     raise InputError(field, config, "must be a JointConfig or an EndEffectorConfig")
 

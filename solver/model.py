@@ -12,19 +12,11 @@ from dataclasses import dataclass
 from functools import cached_property
 
 from solver.errors import InputError
+from solver.validation import check_real
 
 __all__ = ["Body", "Coefficients", "System"]
 
 _BODY_NAMES = ("base", "link 1", "link 2")
-
-
-def _check_finite(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(name, value, "must be a real number")
-    v = float(value)
-    if not math.isfinite(v):
-        raise InputError(name, value, "must be a finite number (not NaN or infinity)")
-    return v
 
 
 @dataclass(frozen=True)
@@ -89,10 +81,10 @@ class System:
         for i, body in enumerate(self.bodies):
             if not isinstance(body, Body):
                 raise InputError(f"bodies[{i}]", body, "must be a Body")
-            mass = _check_finite(f"bodies[{i}].mass", body.mass)
-            inertia = _check_finite(f"bodies[{i}].inertia", body.inertia)
-            length = _check_finite(f"bodies[{i}].l", body.l)
-            reach = _check_finite(f"bodies[{i}].r", body.r)
+            mass = check_real(f"bodies[{i}].mass", body.mass)
+            inertia = check_real(f"bodies[{i}].inertia", body.inertia)
+            length = check_real(f"bodies[{i}].l", body.l)
+            reach = check_real(f"bodies[{i}].r", body.r)
             if mass <= 0.0:
                 raise InputError(
                     f"bodies[{i}].mass", body.mass, f"the {_BODY_NAMES[i]}'s mass must be > 0 kg"

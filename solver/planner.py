@@ -12,7 +12,6 @@ import math
 from dataclasses import dataclass, field, replace
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
-from solver.errors import InputError
 from solver.families import FamilyShape, FamilyStart, build_family_plan, optimise_family
 from solver.feasibility import SingleStepRange, single_step_range
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
@@ -24,8 +23,9 @@ from solver.refine import RefineSettings, build_refined_plan
 from solver.refine import refine as refine_trajectory
 from solver.result import Method, PlanResult, PlanStatus, Refinement
 from solver.segments import Trajectory
-from solver.single_step import SingleStepProblem, check_duration, check_finite, check_samples
+from solver.single_step import SingleStepProblem
 from solver.three_step import plan_three_step_optimised
+from solver.validation import check_request
 
 __all__ = ["PlanningProblem", "plan"]
 
@@ -70,34 +70,9 @@ class PlanningProblem:
         return FamilyShape(self.u_degree, self.w_extra)
 
     def validate(self) -> None:
-        """Raise :class:`InputError` for requests that make no sense, before anything is solved."""
-        if not isinstance(self.system, System):
-            raise InputError("system", self.system, "must be a System")
-        if not isinstance(self.objective, Objective):
-            raise InputError("objective", self.objective, f"must be one of {[o.value for o in Objective]}")
-        if not isinstance(self.method, Method):
-            raise InputError("method", self.method, f"must be one of {[m.value for m in Method]}")
-        check_duration(self.duration)
-        check_samples(self.samples)
-        if self.objective is Objective.FIXED_B4:
-            if self.b4 is None:
-                raise InputError("b4", None, "objective fixed_b4 needs a value for b4")
-            check_finite("b4", self.b4)
-        elif self.b4 is not None:
-            raise InputError("b4", self.b4, "b4 is only used with objective fixed_b4; leave it empty")
-        if self.objective is Objective.MIN_TIME and self.limits.torque is None:
-            raise InputError("limits.torque", None, "objective min_time needs torque limits")
-        shape = self.shape
-        if self.objective is Objective.FIXED_B4 and not shape.is_paper:
-            raise InputError(
-                "u_degree", self.u_degree, "objective fixed_b4 uses the paper's family: u_degree 4, w_extra 0"
-            )
-        if not isinstance(self.refine, bool):
-            raise InputError("refine", self.refine, "must be true or false")
-        if self.refine_settings is not None and not isinstance(self.refine_settings, RefineSettings):
-            raise InputError("refine_settings", self.refine_settings, "must be a RefineSettings")
-        if self.refine and self.objective is not Objective.MIN_TORQUE_SQUARED:
-            raise InputError("refine", self.refine, "refine needs objective min_torque_squared")
+        """Raise :class:`InputError` for requests that make no sense, before anything is solved
+        (:func:`solver.validation.check_request`)."""
+        check_request(self)
 
     def solve(self) -> PlanResult:
         """Plan the request; see the module docstring for the flow. The deadline of the settings is

@@ -9,6 +9,7 @@ from typing import Any
 
 from solver.errors import InputError
 from solver.nlp import ipopt_options
+from solver.validation import check_pair
 
 __all__ = ["AttitudeWindow", "Limits", "Objective", "SolverSettings", "ipopt_options"]
 
@@ -28,24 +29,6 @@ TORQUE_RANGE = (1e-6, 1e6)
 RATE_RANGE = (1e-6, 1e3)
 
 
-def _positive_pair(
-    field: str, pair: tuple[float, float] | None, allowed: tuple[float, float], unit: str
-) -> tuple[float, float] | None:
-    if pair is None:
-        return None
-    if not isinstance(pair, tuple | list) or len(pair) != 2:
-        raise InputError(field, pair, "must be a pair of numbers (joint 1, joint 2)")
-    out = []
-    lo, hi = allowed
-    for i, v in enumerate(pair):
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            raise InputError(f"{field}[{i}]", v, "must be a finite number")
-        if not lo <= v <= hi:
-            raise InputError(f"{field}[{i}]", v, f"must be in [{lo:g}, {hi:g}] {unit}")
-        out.append(float(v))
-    return out[0], out[1]
-
-
 @dataclass(frozen=True)
 class Limits:
     """Actuator limits: ``torque`` (|τ1|, |τ2|) [N m] and ``joint_rate`` (|q̇1|, |q̇2|) [rad/s].
@@ -58,8 +41,8 @@ class Limits:
     joint_rate: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "torque", _positive_pair("limits.torque", self.torque, TORQUE_RANGE, "N m"))
-        rate = _positive_pair("limits.joint_rate", self.joint_rate, RATE_RANGE, "rad/s")
+        object.__setattr__(self, "torque", check_pair("limits.torque", self.torque, TORQUE_RANGE, "N m"))
+        rate = check_pair("limits.joint_rate", self.joint_rate, RATE_RANGE, "rad/s")
         object.__setattr__(self, "joint_rate", rate)
 
 

@@ -49,7 +49,7 @@ from solver.nlp import Nlp, Run, cached, expired, ipopt_options, plan_status, so
 from solver.problem import AttitudeWindow, Limits
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import SegmentKind, Trajectory
-from solver.single_step import check_duration, check_samples
+from solver.validation import check_duration, check_samples
 
 __all__ = [
     "CollocationSegment",

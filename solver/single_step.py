@@ -16,47 +16,20 @@ import numpy.typing as npt
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
 from solver.certificate import SINGULAR_TOL, Certificate, certify
-from solver.errors import InputError
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
 from solver.polynomial import QuarticPath
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import LockedElbowSegment, QuarticSegment, Segment, Trajectory
 from solver.transform import u_of, v_of_x
+from solver.validation import check_duration, check_finite, check_samples
 
-__all__ = ["SingleStepProblem", "check_duration", "check_samples", "plan_single_step"]
+__all__ = ["SingleStepProblem", "plan_single_step"]
 
 FloatArray = npt.NDArray[np.float64]
 
 #: |Δθ1| below this [rad] means θ1 does not move.
 ROTATION_TOL = 1e-12
-
-
-def check_duration(duration: float, field: str = "duration") -> float:
-    """``duration`` as a float, or :class:`InputError` unless it is finite and > 0 s."""
-    if isinstance(duration, bool) or not isinstance(duration, int | float) or not math.isfinite(duration):
-        raise InputError(field, duration, "must be a finite number of seconds")
-    if duration <= 0.0:
-        raise InputError(field, duration, "must be > 0 s")
-    return float(duration)
-
-
-def check_samples(samples: int, field: str = "samples") -> int:
-    """``samples`` as an int, or :class:`InputError` unless it is an integer from 2 to 1,000,000."""
-    if (
-        isinstance(samples, bool)
-        or not isinstance(samples, int | np.integer)
-        or not 2 <= samples <= 1_000_000
-    ):
-        raise InputError(field, samples, "must be an integer from 2 to 1000000")
-    return int(samples)
-
-
-def check_finite(field: str, value: float) -> float:
-    """``value`` as a float, or :class:`InputError` unless it is a finite number."""
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InputError(field, value, "must be a finite number")
-    return float(value)
 
 
 def exact_cos_range(q2_a: float, q2_b: float) -> tuple[float, float]:

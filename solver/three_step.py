@@ -23,7 +23,8 @@ from solver.model import System
 from solver.problem import AttitudeWindow, Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory, peak_of
-from solver.single_step import ROTATION_TOL, check_duration, check_samples, exact_cos_range
+from solver.single_step import ROTATION_TOL, exact_cos_range
+from solver.validation import check_duration, check_samples
 
 __all__ = [
     "ThreeStepManoeuvre",

@@ -1,0 +1,130 @@
+"""Every input check of the core, in one place: numbers, durations, sample counts, choices, limit
+pairs, and the cross-field rules of a planning request.
+
+Each check raises :class:`~solver.errors.InputError` naming the field (the solver's SI name; the
+service maps it onto the API's field with its unit), the value and the rule.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from solver.errors import InputError
+
+if TYPE_CHECKING:
+    from solver.planner import PlanningProblem
+
+__all__ = [
+    "check_choice",
+    "check_duration",
+    "check_finite",
+    "check_pair",
+    "check_real",
+    "check_request",
+    "check_samples",
+]
+
+
+def check_real(field: str, value: Any) -> float:
+    """``value`` as a float, or InputError unless it is a real, finite number (bodies, poses)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InputError(field, value, "must be a real number")
+    if not math.isfinite(value):
+        raise InputError(field, value, "must be a finite number (not NaN or infinity)")
+    return float(value)
+
+
+def check_finite(field: str, value: Any) -> float:
+    """``value`` as a float, or :class:`InputError` unless it is a finite number."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(field, value, "must be a finite number")
+    return float(value)
+
+
+def check_duration(duration: Any, field: str = "duration") -> float:
+    """``duration`` as a float, or :class:`InputError` unless it is finite and > 0 s."""
+    if isinstance(duration, bool) or not isinstance(duration, int | float) or not math.isfinite(duration):
+        raise InputError(field, duration, "must be a finite number of seconds")
+    if duration <= 0.0:
+        raise InputError(field, duration, "must be > 0 s")
+    return float(duration)
+
+
+def check_samples(samples: Any, field: str = "samples") -> int:
+    """``samples`` as an int, or :class:`InputError` unless it is an integer from 2 to 1,000,000."""
+    if (
+        isinstance(samples, bool)
+        or not isinstance(samples, int | np.integer)
+        or not 2 <= samples <= 1_000_000
+    ):
+        raise InputError(field, samples, "must be an integer from 2 to 1000000")
+    return int(samples)
+
+
+def check_choice(field: str, value: Any, allowed: Sequence[int]) -> int:
+    """``value`` as an int, or InputError unless it is an integer in ``allowed`` (consecutive)."""
+    integer = isinstance(value, int | np.integer) and not isinstance(value, bool)
+    if not integer or int(value) not in allowed:
+        raise InputError(field, value, f"must be an integer from {allowed[0]} to {allowed[-1]}")
+    return int(value)
+
+
+def check_pair(field: str, pair: Any, allowed: tuple[float, float], unit: str) -> tuple[float, float] | None:
+    """A (joint 1, joint 2) pair of limits within ``allowed`` [``unit``], or None; InputError naming
+    the element otherwise."""
+    if pair is None:
+        return None
+    if not isinstance(pair, tuple | list) or len(pair) != 2:
+        raise InputError(field, pair, "must be a pair of numbers (joint 1, joint 2)")
+    lo, hi = allowed
+    out = []
+    for i, v in enumerate(pair):
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise InputError(f"{field}[{i}]", v, "must be a finite number")
+        if not lo <= v <= hi:
+            raise InputError(f"{field}[{i}]", v, f"must be in [{lo:g}, {hi:g}] {unit}")
+        out.append(float(v))
+    return out[0], out[1]
+
+
+def check_request(problem: PlanningProblem) -> None:
+    """The rules of a planning request, its fields alone and across fields (see
+    :class:`~solver.planner.PlanningProblem`); the first broken one raises InputError."""
+    from solver.families import FamilyShape
+    from solver.model import System
+    from solver.problem import Objective
+    from solver.refine import RefineSettings
+    from solver.result import Method
+
+    if not isinstance(problem.system, System):
+        raise InputError("system", problem.system, "must be a System")
+    if not isinstance(problem.objective, Objective):
+        raise InputError("objective", problem.objective, f"must be one of {[o.value for o in Objective]}")
+    if not isinstance(problem.method, Method):
+        raise InputError("method", problem.method, f"must be one of {[m.value for m in Method]}")
+    check_duration(problem.duration)
+    check_samples(problem.samples)
+    objective = problem.objective
+    if objective is Objective.FIXED_B4:
+        if problem.b4 is None:
+            raise InputError("b4", None, "objective fixed_b4 needs a value for b4")
+        check_finite("b4", problem.b4)
+    elif problem.b4 is not None:
+        raise InputError("b4", problem.b4, "b4 is only used with objective fixed_b4; leave it empty")
+    if objective is Objective.MIN_TIME and problem.limits.torque is None:
+        raise InputError("limits.torque", None, "objective min_time needs torque limits")
+    shape = FamilyShape(problem.u_degree, problem.w_extra)
+    if objective is Objective.FIXED_B4 and not shape.is_paper:
+        raise InputError(
+            "u_degree", problem.u_degree, "objective fixed_b4 uses the paper's family: u_degree 4, w_extra 0"
+        )
+    if not isinstance(problem.refine, bool):
+        raise InputError("refine", problem.refine, "must be true or false")
+    if problem.refine_settings is not None and not isinstance(problem.refine_settings, RefineSettings):
+        raise InputError("refine_settings", problem.refine_settings, "must be a RefineSettings")
+    if problem.refine and objective is not Objective.MIN_TORQUE_SQUARED:
+        raise InputError("refine", problem.refine, "refine needs objective min_torque_squared")
