@@ -1,0 +1,382 @@
+"""The richer families' NLP (CasADi/IPOPT through :mod:`solver.nlp`) and :func:`optimise_family`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import numpy.typing as npt
+
+from solver.errors import InputError
+from solver.families.algebra import (
+    FamilyShape,
+    Profile,
+    ca_root,
+    derivative,
+    horner,
+    profile,
+    s_coefficients,
+    u_coefficients,
+)
+from solver.families.outcome import FamilyOutcome, finish_segment, warm_epigraph
+from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
+from solver.model import Coefficients
+from solver.nlp import Nlp, Run, balanced_duration, cached, plan_status, solver_builds
+from solver.optimise import peak_grid
+from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
+from solver.result import PlanStatus, SolverStats
+from solver.single_step import SingleStepProblem
+from solver.transform import x_of_v
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Limits are enforced on the grid this much inside, so that the dense check after the solve passes.
+LIMIT_SAFETY = 1e-3
+
+#: Least numbers of NLP nodes for the richer families (``SolverSettings`` values are used when larger):
+#: Gauss–Legendre nodes for ∫(τ1² + τ2²) dt, uniform (then peak-refined) instants for the peak
+#: objectives (more free coefficients can hide a peak between coarse instants), and the fixed grid of
+#: w on which |x| <= 1 − margin is imposed (the nodes' own w values are added to it).
+MIN_QUADRATURE_NODES = 31
+MIN_PEAK_NODES = 101
+MIN_X_GRID = 21
+
+#: Scale of the w(t) coefficients in the NLP (τ³(1 − τ)³ peaks at 1/64).
+_W_SCALE = 16.0
+
+#: A solution is kept over the warm start only if it is not worse by more than this (relative).
+_KEEP_TOL = 1e-12
+
+_N_PARAMS = 22
+
+#: Stop after a few consecutive iterations at the acceptable level: the richer NLPs reach dual
+#: infeasibility ~1e-9 quickly and then stall on round-off short of a 1e-10 tolerance.
+_IPOPT_EXTRA: dict[str, Any] = {"ipopt.acceptable_iter": 3}
+#: IPOPT's tolerance for the richer families is at least this: tighter changes their optimal cost by
+#: less than 1e-11 (relative) and costs iterations.
+_TOL_FLOOR = 1e-8
+
+
+@dataclass(frozen=True)
+class _Structure:
+    shape: FamilyShape
+    objective: Objective
+    torque_limits: bool
+    rate_limits: bool
+    grid: int
+    quadrature_nodes: int  # Gauss–Legendre nodes of ∫τ² (0: none)
+    peak_nodes: int  # time nodes passed as parameters, for peaks and limits (0: none)
+
+
+def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
+    """Gauss–Legendre nodes and weights on [0, 1]."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    return np.asarray(0.5 * (x + 1.0), dtype=float), np.asarray(0.5 * w, dtype=float)
+
+
+class _Nlp:
+    """One cached IPOPT solver per structure, its check function and a lock (one user at a time).
+
+    Variables: z = (a / a_scale (n − 3), c / W_SCALE (k), θ0_fin, P (epigraph value)).
+    Parameters: the _N_PARAMS values, then ``key.peak_nodes`` time nodes τ (when there are any).
+
+    ∫(τ1² + τ2²) dt uses ``key.quadrature_nodes`` Gauss–Legendre nodes, which cluster at the ends where
+    the richer families' torques ramp up from zero, and integrate the smooth torque profiles to near
+    machine precision. Peak objectives (the squared epigraph P >= (τj/ref_j)²; min_time also
+    P >= (q̇j/q̇max_j)⁴, so that T* = T P^¼) and the limits hold on the parameter nodes: uniform first,
+    then refined onto the peaks of the first solution.
+    """
+
+    def __init__(self, key: _Structure, settings: SolverSettings) -> None:
+        self.key = key
+        shape = key.shape
+        self.peak = key.objective is not Objective.MIN_TORQUE_SQUARED
+        self.n_z = shape.u_free + shape.w_extra + 2
+        z = ca.SX.sym("z", self.n_z)
+        p = ca.SX.sym("p", _N_PARAMS + key.peak_nodes)
+        member = _member(key, z, p)
+        tref1, tref2, _rref1, _rref2, tlim1, tlim2, rlim1, rlim2 = (p[14 + i] for i in range(8))
+        duration = p[12]
+        epi = z[self.n_z - 1]
+        upper = p[13]
+        xis: list[Any] = [ca.DM(np.arange(1, key.grid + 1) / (key.grid + 1))]
+        obj: Any = epi
+        grid_cost: Any = epi
+        g: list[Any] = []  # <= 0
+        if key.quadrature_nodes:
+            nodes, weights = _gauss_legendre(key.quadrature_nodes)
+            quad = member(ca.DM(nodes))
+            xis.append(quad.xi)
+            obj = duration * ca.dot(ca.DM(weights), quad.tau1 * quad.tau1 + quad.tau2 * quad.tau2)
+            grid_cost = obj
+        if key.peak_nodes:
+            prof = member(p[_N_PARAMS:])
+            xis.append(prof.xi)
+            tau1, tau2, rate1, rate2 = prof.tau1, prof.tau2, prof.d_q1, prof.d_q2
+            if self.peak:
+                if key.objective is Objective.MIN_TIME:
+                    terms = [(tau1 / tlim1) ** 2, (tau2 / tlim2) ** 2]
+                    if key.rate_limits:
+                        terms += [(rate1 / rlim1) ** 4, (rate2 / rlim2) ** 4]
+                else:
+                    terms = [(tau1 / tref1) ** 2, (tau2 / tref2) ** 2]
+                g += [t - epi for t in terms]
+                grid_cost = ca.mmax(ca.vertcat(*terms))
+            if key.objective is not Objective.MIN_TIME:
+                if key.torque_limits:
+                    g += [(tau1 / tlim1) ** 2 - 1.0, (tau2 / tlim2) ** 2 - 1.0]
+                if key.rate_limits:
+                    g += [(rate1 / rlim1) ** 2 - 1.0, (rate2 / rlim2) ** 2 - 1.0]
+        xs = member.x(ca.vertcat(*xis))
+        gg = ca.vertcat(xs - upper, -xs - upper, *g)
+        self.nlp = Nlp(
+            f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}",
+            {"x": z, "p": p, "f": obj, "g": gg},
+            {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)},
+        )
+        self.lock = self.nlp.lock
+        #: (grid objective, largest constraint value) at (z, p)
+        self.check = ca.Function("check", [z, p], [grid_cost, ca.mmax(gg)])
+
+
+@dataclass(frozen=True)
+class _Member:
+    """The symbolic family member of an NLP: its profile at given nodes, and x at given ξ."""
+
+    k: Coefficients
+    h: Any
+    sigma: Any
+    duration: Any
+    ucoef: list[Any]
+    scoef: list[Any]
+
+    def __call__(self, nodes: Any) -> Profile:
+        return profile(self.k, self.h, self.sigma, self.duration, self.ucoef, self.scoef, nodes, ca_root)
+
+    def x(self, xi: Any) -> Any:
+        """x = cos q2 at ξ."""
+        return x_of_v(self.k, -horner(derivative(self.ucoef), xi) / self.h)
+
+
+def _member(key: _Structure, z: Any, p: Any) -> _Member:
+    shape = key.shape
+    k = Coefficients(p[0], p[1], p[2], p[3], 0.0, 0.0, 0.0, 0.0, 0.0)
+    _w_in, h, u_in, v_in, v_fin, u_fin_rest, sigma, a_scale, duration = (p[4 + i] for i in range(9))
+    a = [z[i] * a_scale for i in range(shape.u_free)]
+    c = [z[shape.u_free + j] * _W_SCALE for j in range(shape.w_extra)]
+    theta0_final = z[shape.u_free + shape.w_extra]
+    u_fin = k.alpha0 * theta0_final + u_fin_rest
+    ucoef = u_coefficients(shape.u_degree, (u_in, -h * v_in, u_fin, -h * v_fin), a)
+    return _Member(k, h, sigma, duration, ucoef, s_coefficients(shape.w_extra, c))
+
+
+def family_solver_builds() -> int:
+    """How many family NLPs have been built in this process (a solver is never built per request)."""
+    return solver_builds("family")
+
+
+def _nlp(key: _Structure, settings: SolverSettings) -> _Nlp:
+    return cached("family", (key, settings), lambda ks: _Nlp(*ks))
+
+
+def _a_scale(problem: SingleStepProblem) -> float:
+    """Scale of the u-coefficients: a unit change of a_j / a_scale moves x by order one."""
+    return 2.0 * problem.k.alpha3 * abs(problem.h) * 5.0
+
+
+def optimise_family(
+    problem: SingleStepProblem,
+    shape: FamilyShape,
+    *,
+    objective: Objective,
+    warm: FamilyStart,
+    limits: Limits,
+    duration: float,
+    window: AttitudeWindow | None = None,
+    settings: SolverSettings | None = None,
+) -> FamilyOutcome:
+    """Choose every free coefficient of ``shape`` (and θ0_fin within ``window`` when given) for
+    ``objective``, starting from ``warm``.
+
+    ``problem`` must be a regular single step (no singular end, same elbow sign, θ1 moving); other
+    problems get the structural status back. The paper's family (n = 4, k = 0) is not solved here but
+    by :func:`solver.optimise.optimise_single_step` (its closed forms), refused with InputError.
+    The result carries the exact certificate; a solution that fails it is not a success. When IPOPT
+    ends worse than the warm start (a local minimum), the warm start is kept, so a family never
+    returns a worse step than the member of a smaller family it started from.
+    """
+    settings = settings if settings is not None else SolverSettings()
+    if shape.is_paper:
+        raise InputError(
+            "u_degree", shape.u_degree, "the paper's family is optimised by optimise_single_step"
+        )
+    if objective is Objective.FIXED_B4:
+        raise InputError("objective", objective.value, "the richer families optimise every coefficient")
+    if objective is Objective.MIN_TIME and limits.torque is None:
+        raise InputError("limits.torque", None, "objective min_time needs torque limits")
+    structure = problem.structure()
+    if not structure.ok:
+        return _failed(structure.status, structure.detail, shape, warm, duration)
+    if problem.singular_start or problem.singular_end:
+        which = "start" if problem.singular_start else "goal"
+        return _failed(PlanStatus.SINGULAR_ENDPOINT, f"q2 is 0 or π at the {which}", shape, warm, duration)
+    return _optimise(problem, shape, objective, warm, limits, duration, window, settings)
+
+
+def _optimise(
+    problem: SingleStepProblem,
+    shape: FamilyShape,
+    objective: Objective,
+    warm: FamilyStart,
+    limits: Limits,
+    duration: float,
+    window: AttitudeWindow | None,
+    settings: SolverSettings,
+) -> FamilyOutcome:
+    peak = objective is not Objective.MIN_TORQUE_SQUARED
+    limited = limits.torque is not None or limits.joint_rate is not None
+    key = _Structure(
+        shape=shape,
+        objective=objective,
+        torque_limits=limits.torque is not None,
+        rate_limits=limits.joint_rate is not None,
+        grid=max(settings.grid, MIN_X_GRID),
+        quadrature_nodes=0 if peak else max(settings.time_grid, MIN_QUADRATURE_NODES),
+        peak_nodes=max(settings.time_grid, MIN_PEAK_NODES) if peak or limited else 0,
+    )
+    nlp = _nlp(key, settings)
+    k = problem.k
+    a_scale = _a_scale(problem)
+    ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
+    tref = limits.torque if limits.torque is not None else (1.0, 1.0)
+    rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
+    safe = 1.0 - LIMIT_SAFETY
+
+    def base(margin: float) -> list[float]:
+        return [
+            k.alpha0, k.alpha1, k.alpha2, k.alpha3,
+            problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
+            float(problem.sigma), a_scale, t_nlp,
+            1.0 - min(margin, 0.5 * (1.0 - ends)),
+            tref[0], tref[1], rlim[0], rlim[1],
+            tref[0] * safe, tref[1] * safe, rlim[0] * safe, rlim[1] * safe,
+        ]  # fmt: skip
+
+    t_lo, t_hi = (problem.goal.theta0, problem.goal.theta0) if window is None else (window.lo, window.hi)
+    u0, w0 = warm.padded(shape)
+    z0 = [
+        *(a / a_scale for a in u0),
+        *(c / _W_SCALE for c in w0),
+        min(max(warm.theta0_final, t_lo), t_hi),
+        0.0,
+    ]
+    # the epigraph value P is unused (fixed at 0) for min_torque_squared
+    lbx = [-ca.inf] * (nlp.n_z - 2) + [t_lo, 0.0]
+    ubx = [ca.inf] * (nlp.n_z - 2) + [t_hi, ca.inf if nlp.peak else 0.0]
+    uniform = np.linspace(0.0, 1.0, key.peak_nodes).tolist()
+    run = Run()
+    margin = settings.margin
+    cert: FamilyCertificate | None = None
+    t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
+    if objective is Objective.MIN_TIME or not limited:
+        p0 = warm_epigraph(problem, shape, (u0, w0, float(z0[-2])), duration, tref, rlim, limits)
+        t_nlp = balanced_duration(duration, p0)
+    z = np.asarray(z0, dtype=float)
+    for _attempt in range(2):  # the second attempt only if the exact certificate fails the first
+        params = base(margin) + uniform
+        first = z.tolist()  # the warm start, then the first attempt's optimum
+        with nlp.lock:
+            for stage in range(2 if key.peak_nodes else 1):
+                if stage == 1:
+                    seg1 = FamilySegment(_path_of(problem, shape, z, a_scale), t_nlp, 0.0, 0.0, 0.0)
+                    grid = peak_grid(seg1, key.peak_nodes, tref, rlim, key.rate_limits)
+                    params = base(margin) + grid.tolist()
+                start = first if stage == 0 else z.tolist()
+                if nlp.peak:
+                    start[-1] = 1.01 * float(nlp.check(start, params)[0]) + 1e-9
+                solve = run.add(
+                    nlp.nlp.solve(settings.deadline, x0=start, p=params, lbx=lbx, ubx=ubx, ubg=0.0)
+                )
+                z = solve.x
+                if not solve.converged:
+                    break
+            cost0, gmax0 = (float(v) for v in nlp.check(z0, params))
+            nlp_cost, gmax = (float(v) for v in nlp.check(z, params))
+        if not solve.converged:
+            break
+        z[nlp.n_z - 2] = min(max(float(z[nlp.n_z - 2]), t_lo), t_hi)  # IPOPT may relax bounds by ~1e-8
+        cert = _path_of(problem, shape, z, a_scale).certify()
+        if cert.satisfied:
+            break
+        margin = 10.0 * margin + 1e-3
+    # For ∫τ² the Gauss–Legendre cost is the dense one (to ~1e-9), so a clearly better NLP optimum than
+    # the warm start needs no dense check (both measured by the NLP, at its duration).
+    decisive = objective is Objective.MIN_TORQUE_SQUARED and nlp_cost < cost0 * (1.0 - 1e-6)
+    ratio = t_nlp / duration  # torques scale as 1/T², ∫τ² dt as 1/T³ (docs/method.md fact 5)
+    if objective is Objective.MIN_PEAK_TORQUE:
+        nlp_cost = math.sqrt(nlp_cost) * ratio**2
+    elif objective is Objective.MIN_TIME:
+        nlp_cost = t_nlp * nlp_cost**0.25
+    else:
+        nlp_cost *= ratio**3
+    solver_stats = replace(run.stats, objective=nlp_cost)
+    theta0_final = float(z[nlp.n_z - 2])
+
+    def outcome(status: PlanStatus, detail: str, **more: Any) -> FamilyOutcome:
+        fields: dict[str, Any] = {"path": None, "certificate": None, "duration": duration, "cost": math.nan}
+        fields.update(more)
+        return FamilyOutcome(
+            status, detail, shape, theta0_final, nlp_cost=nlp_cost, stats=solver_stats, **fields
+        )
+
+    status, detail = plan_status(run.status, limited=limited)
+    if status is PlanStatus.OK and (not np.all(np.isfinite(z)) or gmax > 1e-6):
+        status, detail = PlanStatus.SOLVER_FAILED, f"IPOPT: {run.status}, constraint violation {gmax:.3g}"
+    if status is not PlanStatus.OK:
+        return outcome(status, detail)
+    path = _path_of(problem, shape, z, a_scale)
+    assert cert is not None
+    if not cert.satisfied:
+        detail = (
+            f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}] over "
+            f"θ1 in [{math.degrees(cert.w_min):.6g}°, {math.degrees(cert.w_max):.6g}°])"
+        )
+        return outcome(PlanStatus.SOLVER_FAILED, detail, certificate=cert)
+    seg, cost = finish_segment(problem, path, objective, limits, duration)
+    kept = False
+    # The warm start is a feasible member too: keep it if it is better on the dense grid.
+    if gmax0 <= 0.0 and not decisive:
+        warm_path = FamilyPath.of(problem, shape, u0, w0, float(z0[nlp.n_z - 2]))
+        warm_cert = warm_path.certify()
+        if warm_cert.satisfied:
+            warm_seg, warm_cost = finish_segment(problem, warm_path, objective, limits, duration)
+            if warm_cost < cost * (1.0 - _KEEP_TOL):
+                path, cert, seg, cost, kept = warm_path, warm_cert, warm_seg, warm_cost, True
+                theta0_final = warm_seg.theta0_end
+    detail = "kept the warm start (IPOPT ended worse on the dense grid)" if kept else ""
+    return outcome(
+        PlanStatus.OK,
+        detail,
+        path=path,
+        certificate=cert,
+        duration=seg.duration,
+        cost=cost,
+        kept_warm_start=kept,
+    )
+
+
+def _path_of(problem: SingleStepProblem, shape: FamilyShape, z: FloatArray, a_scale: float) -> FamilyPath:
+    a = [float(z[i]) * a_scale for i in range(shape.u_free)]
+    c = [float(z[shape.u_free + j]) * _W_SCALE for j in range(shape.w_extra)]
+    return FamilyPath.of(problem, shape, a, c, float(z[shape.u_free + shape.w_extra]))
+
+
+def _failed(
+    status: PlanStatus, detail: str, shape: FamilyShape, warm: FamilyStart, duration: float
+) -> FamilyOutcome:
+    return FamilyOutcome(
+        status, detail, shape, warm.theta0_final, duration, math.nan, math.nan, None, None, SolverStats()
+    )
