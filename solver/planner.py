@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass, field, replace
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
-from solver.families import FamilyShape, FamilyStart, build_family_plan, optimise_family
+from solver.families import FamilyShape, PaperFamily, build_family_plan, optimise_family
 from solver.feasibility import SingleStepRange, single_step_range
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
@@ -176,7 +176,7 @@ class PlanningProblem:
         if self.goal_attitude is None and not (problem.singular_start or problem.singular_end):
             # θ0_fin fixed: the feasibility map is the b4 interval, computed exactly (tangency roots);
             # its midpoint is its Chebyshev centre. The LP serves the window case and the refusals.
-            exact = problem.exact_b4_interval(goal.theta0)
+            exact = PaperFamily().b4_interval(problem, goal.theta0)
         if exact is not None and math.isfinite(exact.lo) and math.isfinite(exact.hi):
             centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
             feas = SingleStepRange(True, PlanStatus.OK, "", None, exact, centre)
@@ -216,7 +216,7 @@ class PlanningProblem:
                 problem,
                 self.shape,
                 objective=self.objective,
-                warm=FamilyStart.from_b4(problem, b4_warm, theta_warm),
+                warm=PaperFamily().start(problem, b4_warm, theta_warm),
                 limits=self.limits,
                 duration=self.duration,
                 window=self.goal_attitude,

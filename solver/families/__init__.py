@@ -27,21 +27,40 @@ applied to CasADi expressions. The paper's family itself (n = 4, k = 0) is left 
 """
 
 from solver.families.algebra import U_DEGREES, W_EXTRAS, FamilyShape
+from solver.families.base import Family
+from solver.families.general import PolynomialFamily
 from solver.families.optimise import family_solver_builds, optimise_family
 from solver.families.outcome import FamilyOutcome, build_family_plan, dense_cost
-from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
+from solver.families.paper import PaperFamily
+from solver.families.polynomial import (
+    FamilyCertificate,
+    FamilyPath,
+    FamilySegment,
+    FamilyStart,
+)
 
 __all__ = [
     "U_DEGREES",
     "W_EXTRAS",
+    "Family",
     "FamilyCertificate",
     "FamilyOutcome",
     "FamilyPath",
     "FamilySegment",
     "FamilyShape",
     "FamilyStart",
+    "PaperFamily",
+    "PolynomialFamily",
     "build_family_plan",
     "dense_cost",
+    "family_of",
     "family_solver_builds",
     "optimise_family",
 ]
+
+
+def family_of(shape: FamilyShape) -> Family:
+    """The family of ``shape``: the paper's for (4, 0), the general (n, k) family otherwise."""
+    if shape.is_paper:
+        return PaperFamily()
+    return PolynomialFamily(shape)
