@@ -19,13 +19,12 @@ from solver.kinematics import (
 )
 from solver.model import Body, Coefficients, System
 from solver.motion import Motion
-from solver.planner import PlanningProblem, plan
+from solver.planner import PlanningProblem, plan, plan_single_step, plan_three_step
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.refine import MomentumCertificate, RefineSettings
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import SegmentKind
-from solver.single_step import SingleStepProblem, plan_single_step
-from solver.three_step import plan_three_step
+from solver.single_step import SingleStepProblem
 
 __all__ = [
     "U_DEGREES",

@@ -27,7 +27,7 @@ from solver.single_step import SingleStepProblem
 from solver.three_step import plan_three_step_optimised
 from solver.validation import check_request
 
-__all__ = ["PlanningProblem", "plan"]
+__all__ = ["PlanningProblem", "plan", "plan_single_step", "plan_three_step"]
 
 
 @dataclass(frozen=True)
@@ -316,3 +316,27 @@ def plan(
         refine=refine,
         refine_settings=refine_settings,
     ).solve()
+
+
+def plan_single_step(
+    system: System,
+    start: Configuration,
+    goal: Configuration,
+    *,
+    b4: float,
+    duration: float = 10.0,
+    samples: int = 201,
+) -> PlanResult:
+    """The paper's mode: one smooth step with the given ``b4`` to the goal's θ0, i.e. :func:`plan` with
+    ``objective=fixed_b4`` and ``method=single_step`` (refusals as there)."""
+    return plan(start, goal, system=system, duration=duration, objective=Objective.FIXED_B4, b4=b4,
+                method=Method.SINGLE_STEP, samples=samples)  # fmt: skip
+
+
+def plan_three_step(
+    system: System, start: Configuration, goal: Configuration, *, duration: float = 10.0, samples: int = 201
+) -> PlanResult:
+    """The three-step manoeuvre to the goal's θ0 with the time split of the least peak torque, i.e.
+    :func:`plan` with ``method=three_step`` (and ``min_peak_torque``)."""
+    return plan(start, goal, system=system, duration=duration, objective=Objective.MIN_PEAK_TORQUE,
+                method=Method.THREE_STEP, samples=samples)  # fmt: skip

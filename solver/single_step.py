@@ -14,17 +14,16 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
+from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval
 from solver.certificate import SINGULAR_TOL, Certificate, certify
-from solver.kinematics import Configuration, JointConfig, resolve_endpoints
+from solver.kinematics import JointConfig
 from solver.model import System
 from solver.polynomial import QuarticPath
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import LockedElbowSegment, QuarticSegment, Segment, Trajectory
 from solver.transform import u_of, v_of_x
-from solver.validation import check_duration, check_finite, check_samples
 
-__all__ = ["SingleStepProblem", "plan_single_step"]
+__all__ = ["SingleStepProblem"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -229,35 +228,3 @@ class SingleStepProblem:
             coefficients=tuple(float(c) for c in coefficients),
         )
         return PlanResult(PlanStatus.OK, PlanStatus.OK.message, bounds, plan=plan, certificate=cert)
-
-
-def plan_single_step(
-    system: System,
-    start: Configuration,
-    goal: Configuration,
-    *,
-    b4: float,
-    duration: float = 10.0,
-    samples: int = 201,
-) -> PlanResult:
-    """Plan one smooth step with the given ``b4`` to the goal's θ0 (the paper's mode).
-
-    Refuses (status, no plan) a Δθ0 outside the tight bounds before building anything, endpoints no
-    single step joins, and steps whose exact certificate shows |x(w)| > 1.
-    """
-    b4 = check_finite("b4", b4)
-    duration = check_duration(duration)
-    samples = check_samples(samples)
-    s, g = resolve_endpoints(system, start, goal)
-    bounds = base_rotation_bounds(system, s, g)
-    check = bounds.check(g.theta0 - s.theta0)
-    if not check.within:
-        return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds)
-    problem = SingleStepProblem(system, s, g)
-    structure = problem.structure()
-    if not structure.ok:
-        return PlanResult(structure.status, f"{structure.status.message} ({structure.detail})", bounds)
-    theta0_final = g.theta0
-    if problem.degenerate and abs(theta0_final - problem.locked_theta0_final) <= BOUND_TOL:
-        theta0_final = problem.locked_theta0_final
-    return problem.build(b4, theta0_final, duration, samples, bounds)

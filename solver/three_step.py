@@ -16,20 +16,18 @@ import numpy as np
 from scipy.integrate import simpson
 from scipy.optimize import minimize_scalar
 
-from solver.bounds import BaseRotationBounds, base_rotation_bounds
+from solver.bounds import BaseRotationBounds
 from solver.certificate import Certificate
-from solver.kinematics import Configuration, JointConfig, resolve_endpoints
+from solver.kinematics import JointConfig
 from solver.model import System
 from solver.problem import AttitudeWindow, Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory, peak_of
 from solver.single_step import ROTATION_TOL, exact_cos_range
-from solver.validation import check_duration, check_samples
 
 __all__ = [
     "ThreeStepManoeuvre",
     "best_three_step",
-    "plan_three_step",
     "plan_three_step_optimised",
     "q2_star_candidates",
     "split_durations",
@@ -185,27 +183,6 @@ def best_three_step(
             best = (value, man, durations)
     assert best is not None
     return best[1], best[2], best[0]
-
-
-def plan_three_step(
-    system: System,
-    start: Configuration,
-    goal: Configuration,
-    *,
-    duration: float = 10.0,
-    samples: int = 201,
-) -> PlanResult:
-    """Plan the three-step manoeuvre that reaches the goal's θ0 exactly, with the time split that makes
-    the peak joint torque smallest. Refuses a Δθ0 outside the tight bounds."""
-    duration = check_duration(duration)
-    samples = check_samples(samples)
-    s, g = resolve_endpoints(system, start, goal)
-    bounds = base_rotation_bounds(system, s, g)
-    check = bounds.check(g.theta0 - s.theta0)
-    if not check.within:
-        return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds)
-    man, durations, _ = best_three_step(system, s, g, bounds, duration)
-    return build_three_step(man, durations, samples, bounds)
 
 
 def plan_three_step_optimised(
