@@ -223,19 +223,6 @@ def optimise_family(
     if problem.singular_start or problem.singular_end:
         which = "start" if problem.singular_start else "goal"
         return _failed(PlanStatus.SINGULAR_ENDPOINT, f"q2 is 0 or π at the {which}", shape, warm, duration)
-    return _optimise(problem, shape, objective, warm, limits, duration, window, settings)
-
-
-def _optimise(
-    problem: SingleStepProblem,
-    shape: FamilyShape,
-    objective: Objective,
-    warm: FamilyStart,
-    limits: Limits,
-    duration: float,
-    window: AttitudeWindow | None,
-    settings: SolverSettings,
-) -> FamilyOutcome:
     peak = objective is not Objective.MIN_TORQUE_SQUARED
     limited = limits.torque is not None or limits.joint_rate is not None
     key = _Structure(
