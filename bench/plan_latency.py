@@ -1,5 +1,9 @@
 """In-process latency of solver.feasibility and solver.plan, next to the dense b4 scan in the same run.
 
+Every latency is also given as a ratio to ``plan_fixed_b4`` (evaluate and sample one plan of a given
+b4, no optimiser) measured in the same run, with the targets of issue 9: every objective with the
+paper family <= 10x, feasibility <= 3x, the (8, 4) family's min_peak_torque <= 100x.
+
 Cases: the paper's examples A and B and a fixed seeded set of 100 random requests (random endpoints on
 the Table 1 system, θ0_fin inside the single-step range so that every objective has a single-step
 answer). The baseline is what the optimiser replaces: a dense scan of 2000 b4 values over the feasible
@@ -67,6 +71,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--requests", type=int, default=100)
     parser.add_argument("--scan-cases", type=int, default=10, help="random cases also timed with the scan")
+    parser.add_argument("--family-cases", type=int, default=20, help="random cases also planned with (8, 4)")
     parser.add_argument("--out", type=Path, default=Path("bench/results/plan_latency.json"))
     args = parser.parse_args()
     cases = list(EXAMPLES.values()) + random_requests(args.requests, seed=7)
@@ -75,18 +80,41 @@ def main() -> None:
         "min_torque_squared": {"objective": Objective.MIN_TORQUE_SQUARED},
         "min_time": {"objective": Objective.MIN_TIME, "limits": Limits(torque=(1.0, 1.0))},
     }
-    for start, goal in cases[:3]:  # warm up: build every cached LP and NLP once
+    objectives["min_peak_torque_window"] = {"objective": Objective.MIN_PEAK_TORQUE, "window": 0.1}
+    objectives["family_8_4_min_peak_torque"] = {"objective": Objective.MIN_PEAK_TORQUE, "u_degree": 8,
+                                                "w_extra": 4}  # fmt: skip
+    family_cases = cases[: 2 + args.family_cases]
+
+    def request(kw: dict[str, object], start: JointConfig, goal: JointConfig) -> dict[str, object]:
+        out = dict(kw)
+        half = out.pop("window", None)
+        if isinstance(half, float):
+            out["goal_attitude"] = solver.AttitudeWindow(goal.theta0 - half, goal.theta0 + half)
+        return out
+
+    b4s = []
+    for start, goal in cases:  # warm up (builds every cached LP and NLP once) and the b4 of fixed_b4
+        res = solver.plan(start, goal)
+        assert res.plan is not None and res.plan.b4 is not None
+        b4s.append(res.plan.b4)
+    for start, goal in cases[:3]:
         solver.feasibility(TABLE1, start, goal)
         for kw in objectives.values():
-            solver.plan(start, goal, **kw)  # type: ignore[arg-type]
+            solver.plan(start, goal, **request(kw, start, goal))  # type: ignore[arg-type]
+    fixed = [timed(partial(solver.plan, s, g, objective=Objective.FIXED_B4, b4=b4))
+             for (s, g), b4 in zip(cases, b4s, strict=True)]  # fmt: skip
     feas = [timed(partial(solver.feasibility, TABLE1, s, g)) for s, g in cases]
-    results: dict[str, object] = {"cases": len(cases), "feasibility": summary(feas)}
+    results: dict[str, object] = {
+        "cases": len(cases),
+        "plan_fixed_b4": summary(fixed),
+        "feasibility": summary(feas),
+    }
     failures = 0
     for name, kw in objectives.items():
         lat = []
-        for s, g in cases:
+        for s, g in family_cases if name.startswith("family") else cases:
             t0 = time.perf_counter()
-            res = solver.plan(s, g, **kw)  # type: ignore[arg-type]
+            res = solver.plan(s, g, **request(kw, s, g))  # type: ignore[arg-type]
             lat.append(time.perf_counter() - t0)
             failures += not res.success
         results[f"plan_{name}"] = summary(lat)
@@ -96,13 +124,21 @@ def main() -> None:
     plan_med = results["plan_min_peak_torque"]["median_ms"] / 1e3  # type: ignore[index]
     results["speedup_min_peak_torque_vs_scan"] = base / plan_med
     results["plan_failures"] = failures
+    unit = results["plan_fixed_b4"]["median_ms"]  # type: ignore[index]
+    targets = {"feasibility": 3.0, "plan_family_8_4_min_peak_torque": 100.0}
+    print(f"{'call':<34}{'median ms':>10}{'p95 ms':>9}{'n':>5}{'x fixed_b4':>11}{'target':>8}")
+    for key, val in list(results.items()):
+        if isinstance(val, dict):
+            ratio = val["median_ms"] / unit
+            target = targets.get(
+                key, 10.0 if key.startswith("plan_") and key != "plan_fixed_b4" else math.nan
+            )
+            results[f"ratio_{key}"] = ratio
+            print(f"{key:<34}{val['median_ms']:>10.2f}{val['p95_ms']:>9.2f}{val['n']:>5}{ratio:>11.1f}"
+                  f"{target:>8.0f}")  # fmt: skip
+    print(f"plan(min_peak_torque) is {results['speedup_min_peak_torque_vs_scan']:.0f}x faster than the scan")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2))
-    print(f"{'call':<28}{'median ms':>12}{'p95 ms':>10}{'n':>6}")
-    for key, val in results.items():
-        if isinstance(val, dict):
-            print(f"{key:<28}{val['median_ms']:>12.2f}{val['p95_ms']:>10.2f}{val['n']:>6}")
-    print(f"plan(min_peak_torque) is {results['speedup_min_peak_torque_vs_scan']:.0f}x faster than the scan")
     print(f"failed plans: {failures}; written to {args.out}")
 
 
