@@ -1,4 +1,4 @@
-"""Physical bounds on the base rotation Δθ0 = θ0_fin − θ0_in (paper section 3; method.md fact 4).
+"""Physical bounds on the base rotation Δθ0 = θ0_fin − θ0_in (paper section 3; docs/method.md fact 4).
 
 The paper's bounds (eqs. 12–22, with the tighter (20)–(21)) hold for any path. The tight bounds hold
 for every manoeuvre with θ1 monotonic (any rest-to-rest quintic step, and the three-step manoeuvre),

@@ -1,4 +1,4 @@
-"""The exact certificate of the algorithmic restriction |x(w)| <= 1 (eq. 23; method.md fact 2).
+"""The exact certificate of the algorithmic restriction |x(w)| <= 1 (eq. 23; docs/method.md fact 2).
 
 x(w) is a cubic, so its extrema over the segment are at the ends or at the real roots of the
 quadratic x'(w) inside it. Unlike a grid, this check cannot miss a violation.

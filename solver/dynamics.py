@@ -1,4 +1,4 @@
-"""Base motion from the momentum constraint, and the joint torques (method.md fact 5).
+"""Base motion from the momentum constraint, and the joint torques (docs/method.md fact 5).
 
 The formulas take cos q2 and sin q2 as inputs and use only arithmetic, so the same functions serve
 numpy arrays and CasADi expressions (the optimiser builds its NLP from them).

@@ -1,6 +1,6 @@
 """The feasibility map of single steps, and the feasibility report of a request.
 
-For each w, x(w) is affine in (b4, θ0_fin) (method.md fact 1), so on a w grid the single steps that
+For each w, x(w) is affine in (b4, θ0_fin) (docs/method.md fact 1), so on a w grid the single steps that
 keep |x| <= 1 − margin form a polygon. Linear programs over it (cvxpy, Clarabel) give the reachable
 θ0_fin range, the feasible b4 interval for a fixed θ0_fin and a robust interior point (the Chebyshev
 centre). Each LP is built once per grid size with cvxpy Parameters (DPP) and re-solved per request.

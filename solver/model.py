@@ -57,7 +57,7 @@ class Coefficients:
         return -(self.alpha2 + self.alpha3 * c2) / self.alpha0
 
     def delta_theta02(self, q2_in: float, q2_fin: float) -> float:
-        """The path-independent q2 part of the base rotation (method.md fact 3) [rad]."""
+        """The path-independent q2 part of the base rotation (docs/method.md fact 3) [rad]."""
         return -(self.alpha2 * (q2_fin - q2_in) + self.alpha3 * (math.sin(q2_fin) - math.sin(q2_in))) / (
             self.alpha0
         )

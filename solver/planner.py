@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
 from solver.families import FamilyShape, PaperFamily, build_family_plan, optimise_family
@@ -127,15 +128,7 @@ class PlanningProblem:
             if expired(self.settings.deadline):
                 return _timeout(bounds)
         three = plan_three_step_optimised(
-            self.system,
-            start,
-            goal,
-            bounds,
-            window=self.goal_attitude,
-            objective=self.objective,
-            limits=self.limits,
-            duration=self.duration,
-            samples=self.samples,
+            self.system, start, goal, bounds, samples=self.samples, **self._common()
         )
         return self._check_limits(three)
 
@@ -197,14 +190,11 @@ class PlanningProblem:
             return self._check_limits(result)
         outcome = optimise_single_step(
             problem,
-            objective=self.objective,
-            window=self.goal_attitude,
             theta_range=feas.theta0_final_range,
             start_point=feas.centre,
-            limits=self.limits,
-            duration=self.duration,
             fixed_b4=self.b4,
             settings=self.settings,
+            **self._common(),
         )
         if not self.shape.is_paper and outcome.status is not PlanStatus.SOLVER_TIMEOUT:
             # A richer family, warm-started from the paper family's optimum, or from the LP centre when
@@ -212,16 +202,8 @@ class PlanningProblem:
             b4_warm, theta_warm = (
                 (outcome.b4, outcome.theta0_final) if outcome.status is PlanStatus.OK else feas.centre
             )
-            family = optimise_family(
-                problem,
-                self.shape,
-                objective=self.objective,
-                warm=PaperFamily().start(problem, b4_warm, theta_warm),
-                limits=self.limits,
-                duration=self.duration,
-                window=self.goal_attitude,
-                settings=self.settings,
-            )
+            warm = PaperFamily().start(problem, b4_warm, theta_warm)
+            family = optimise_family(problem, self.shape, warm=warm, settings=self.settings, **self._common())
             return self._check_limits(build_family_plan(problem, family, self.samples, bounds))
         if outcome.status is not PlanStatus.OK:
             return PlanResult(
@@ -236,6 +218,15 @@ class PlanningProblem:
             result.status, result.message, bounds, result.plan, result.certificate, outcome.stats
         )
         return self._check_limits(result)
+
+    def _common(self) -> dict[str, Any]:
+        """The arguments every stage takes from the request: objective, goal window, limits, duration."""
+        return {
+            "objective": self.objective,
+            "window": self.goal_attitude,
+            "limits": self.limits,
+            "duration": self.duration,
+        }
 
     def _check_limits(self, result: PlanResult) -> PlanResult:
         """Turn a plan that breaks the given limits into :attr:`PlanStatus.LIMITS_INFEASIBLE`."""

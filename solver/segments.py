@@ -3,7 +3,7 @@
 - :class:`QuarticSegment`: the paper's regular step (θ1 quintic, u quartic in θ1, q2 from the inverse
   transform on one branch σ).
 - :class:`LockedElbowSegment`: q2 held at q2* while θ1 moves; θ0 = θ0_start + f1(cos q2*)(θ1 − θ1_start)
-  (method.md fact 6; the paper's example C and the middle step of a three-step manoeuvre).
+  (docs/method.md fact 6; the paper's example C and the middle step of a three-step manoeuvre).
 - :class:`ElbowSegment`: θ1 held while q2 moves; θ0 follows fact 3 in closed form.
 """
 
@@ -193,7 +193,7 @@ class ElbowSegment:
 
     @property
     def theta0_end(self) -> float:
-        """θ0 at the end: θ0_start + Δθ02 (method.md fact 3)."""
+        """θ0 at the end: θ0_start + Δθ02 (docs/method.md fact 3)."""
         return self.theta0_start + self.k.delta_theta02(self.q2_start, self.q2_end)
 
     def evaluate(self, t: FloatArray) -> Motion:
@@ -279,7 +279,7 @@ class Trajectory:
     ) -> float:
         """The shortest duration [s] of this path under |τ_j| <= torque_j and |q̇_j| <= joint_rate_j.
 
-        The path does not depend on the duration (method.md fact 5): torques scale as 1/T², rates as
+        The path does not depend on the duration (docs/method.md fact 5): torques scale as 1/T², rates as
         1/T, so T* = T·max_j(√(peak τ_j / τmax_j), peak q̇_j / q̇max_j). Returns the current duration if
         no limit is given or the path does not move.
         """

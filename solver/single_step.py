@@ -1,8 +1,8 @@
 """One smooth step (paper section 2): the quintic w(t) and the quartic u(w) for given b4 and θ0_fin.
 
 :class:`SingleStepProblem` holds the endpoints and exposes the affine map (b4, θ0_fin) → x(w)
-(method.md fact 1) that the feasibility map and the optimiser build on; :func:`plan_single_step`
-plans with fixed b4 and θ0_fin (the paper's mode).
+(docs/method.md fact 1) that the feasibility map and the optimiser build on; it builds the plan of a
+step with given b4 and θ0_fin (the paper's mode, :func:`solver.planner.plan_single_step`).
 """
 
 from __future__ import annotations
@@ -103,7 +103,7 @@ class SingleStepProblem:
         )
 
     def x_affine(self, omega: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(A, B, C) with x(ω) = A b4 + B θ0_fin + C at ω = w − w_in (method.md fact 1)."""
+        """(A, B, C) with x(ω) = A b4 + B θ0_fin + C at ω = w − w_in (docs/method.md fact 1)."""
         omega = np.asarray(omega, dtype=float)
         base = np.asarray(self.path(0.0, 0.0).x(omega)[0], dtype=float)
         a = np.asarray(self.path(1.0, 0.0).x(omega)[0], dtype=float) - base
@@ -138,7 +138,7 @@ class SingleStepProblem:
         x(ω) = A(ω) b4 + C(ω) with cubics A, C. Moving b4 away from a feasible value, |x| first reaches 1
         where it touches ±1 at an interior ω with zero slope: A b4 + C = ±1 and A' b4 + C' = 0, so
         b4 = −C'/A' at a real root ω of A C' − A' (C ∓ 1) = 0 (degree <= 5). The interval (convex, by
-        method.md fact 1) lies between two consecutive such values; without ``inside``, the midpoints
+        docs/method.md fact 1) lies between two consecutive such values; without ``inside``, the midpoints
         between them are tried with the exact certificate.
         """
         cands = self.tangency_b4s(theta0_final)

@@ -1,4 +1,4 @@
-"""The three-step manoeuvre (paper section 3, generalised by method.md fact 4).
+"""The three-step manoeuvre (paper section 3, generalised by docs/method.md fact 4).
 
 (i) q2: q2_in → q2* with θ1 held, (ii) θ1: θ1_in → θ1_fin with q2 ≡ q2*, (iii) q2: q2* → q2_fin with
 θ1 held. The base turns by Δθ02 (fact 3, path independent) plus f1(cos q2*)·Δθ1, so choosing
