@@ -22,6 +22,7 @@ from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
 from solver.nlp import Nlp, Run, balanced_duration, cached, plan_status
 from solver.nlp import solver_builds as _solver_builds
+from solver.objectives import NlpRefs, criterion
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
@@ -73,28 +74,17 @@ class _Nlp:
         tref1, tref2, _rref1, _rref2, tlim1, tlim2, rlim1, rlim2 = (p[15 + i] for i in range(8))
         upper = p[14]
         g: list[Any] = [xs - upper, -xs - upper]  # <= 0
-        # Epigraph in squares: P >= (τ_j / ref_j)² is one smooth constraint per instant and joint; the
-        # peak is √P. For min_time, P >= (τ_j / τmax_j)² and P >= (q̇_j / q̇max_j)⁴ give T* = T·P^¼.
-        obj: Any
-        if key.objective is Objective.MIN_TORQUE_SQUARED:
-            obj = cost_sq
-        else:
-            obj = z[2]
-            if key.objective is Objective.MIN_TIME:
-                g += [(tau1 / tlim1) ** 2 - z[2], (tau2 / tlim2) ** 2 - z[2]]
-                if key.rate_limits:
-                    g += [(rate1 / rlim1) ** 4 - z[2], (rate2 / rlim2) ** 4 - z[2]]
-            else:
-                g += [(tau1 / tref1) ** 2 - z[2], (tau2 / tref2) ** 2 - z[2]]
-        if key.objective is not Objective.MIN_TIME:
-            if key.torque_limits:
-                g += [(tau1 / tlim1) ** 2 - 1.0, (tau2 / tlim2) ** 2 - 1.0]
-            if key.rate_limits:
-                g += [(rate1 / rlim1) ** 2 - 1.0, (rate2 / rlim2) ** 2 - 1.0]
+        # Epigraph in squares (solver.objectives): P >= (τ_j / ref_j)² per instant and joint, peak √P.
+        crit = criterion(key.objective)
+        refs = NlpRefs((tref1, tref2), (tlim1, tlim2), (rlim1, rlim2))
+        obj: Any = z[2] if crit.epigraph else crit.integral_objective(lambda: cost_sq)
+        g += [t - z[2] for t in crit.peak_terms(torques, rates, refs, key.rate_limits)]
+        g += crit.limit_terms(torques, rates, refs, key.torque_limits, key.rate_limits)
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
+        # a solve takes ~10 iterations of ~0.1 ms: the deadline is looked at every 4th
         self.nlp = Nlp(f"ffplan_{key.objective.value}", {"x": z, "p": p, "f": obj, "g": gg},
-                       settings.ipopt_options())  # fmt: skip
+                       settings.ipopt_options(), check_every=4)  # fmt: skip
         self.lock = self.nlp.lock
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
 

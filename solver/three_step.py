@@ -20,6 +20,7 @@ from solver.bounds import BaseRotationBounds
 from solver.certificate import Certificate
 from solver.kinematics import JointConfig
 from solver.model import System
+from solver.objectives import criterion, split_durations
 from solver.problem import AttitudeWindow, Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory, peak_of
@@ -91,35 +92,13 @@ class ThreeStepManoeuvre:
         self.stats = tuple(_unit_stats(seg) for seg in self.unit_steps)
 
     def durations(self, objective: Objective, total: float, limits: Limits) -> list[float]:
-        """Step durations for ``objective``: for torque objectives they sum to ``total`` (peak: T_i ∝ √P_i;
-        ∫τ²: T_i ∝ E_i^¼); for ``min_time`` each step takes its own shortest time under the limits."""
-        if objective is Objective.MIN_TIME:
-            assert limits.torque is not None
-            out = []
-            for st in self.stats:
-                t = max(math.sqrt(st.tau[j] / limits.torque[j]) for j in range(2))
-                if limits.joint_rate is not None:
-                    t = max(t, *(st.rate[j] / limits.joint_rate[j] for j in range(2)))
-                out.append(t)
-            if sum(out) <= 0.0:
-                return [total / len(out)] * len(out)
-            return [max(t, 1e-9 * total) for t in out]
-        if objective is Objective.MIN_TORQUE_SQUARED:
-            return split_durations([st.energy**0.5 for st in self.stats], total)
-        ref = limits.torque if limits.torque is not None else (1.0, 1.0)
-        return split_durations([max(st.tau[0] / ref[0], st.tau[1] / ref[1]) for st in self.stats], total)
+        """Step durations for ``objective`` (:meth:`solver.objectives.Criterion.split`): for torque
+        objectives they sum to ``total``; for ``min_time`` each step takes its own shortest time."""
+        return criterion(objective).split(self.stats, total, limits)
 
     def cost(self, objective: Objective, durations: Sequence[float], limits: Limits) -> float:
         """The objective's value for the given step durations."""
-        if objective is Objective.MIN_TIME:
-            return float(sum(durations))
-        if objective is Objective.MIN_TORQUE_SQUARED:
-            return float(sum(st.energy / d**3 for st, d in zip(self.stats, durations, strict=True) if d > 0))
-        ref = limits.torque if limits.torque is not None else (1.0, 1.0)
-        return float(
-            max(max(st.tau[0] / ref[0], st.tau[1] / ref[1]) / d**2
-                for st, d in zip(self.stats, durations, strict=True) if d > 0)
-        )  # fmt: skip
+        return criterion(objective).step_cost(self.stats, durations, limits)
 
     def trajectory(self, durations: Sequence[float]) -> Trajectory:
         """The steps with the given durations [s]."""
@@ -141,18 +120,6 @@ def _unit_stats(seg: Segment) -> StepStats:
     m = seg.evaluate(np.linspace(0.0, 1.0, PEAK_GRID))
     energy = float(simpson(m.tau1**2 + m.tau2**2, x=m.t))
     return StepStats((peak_of(m.tau1), peak_of(m.tau2)), (peak_of(m.d_q1), peak_of(m.d_q2)), energy)
-
-
-def split_durations(weights: Sequence[float], total: float) -> list[float]:
-    """Durations summing to ``total`` with T_i ∝ √weight_i (equal shares if every weight is 0).
-
-    With weight = the step's unit-duration peak, this minimises the largest peak (peaks scale as 1/T²);
-    with weight = √(unit-duration ∫τ²), it minimises Σ E_i / T_i³."""
-    roots = [math.sqrt(max(p, 0.0)) for p in weights]
-    s = sum(roots)
-    if s <= 0.0:
-        return [total / len(roots)] * len(roots)
-    return [total * r / s for r in roots]
 
 
 def _with_duration(seg: Segment, duration: float) -> Segment:

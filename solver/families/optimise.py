@@ -25,6 +25,7 @@ from solver.families.outcome import FamilyOutcome, finish_segment, warm_epigraph
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
 from solver.model import Coefficients
 from solver.nlp import Nlp, Run, balanced_duration, cached, plan_status, solver_builds
+from solver.objectives import NlpRefs, criterion
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
@@ -116,26 +117,20 @@ class _Nlp:
             prof = member(p[_N_PARAMS:])
             xis.append(prof.xi)
             tau1, tau2, rate1, rate2 = prof.tau1, prof.tau2, prof.d_q1, prof.d_q2
-            if self.peak:
-                if key.objective is Objective.MIN_TIME:
-                    terms = [(tau1 / tlim1) ** 2, (tau2 / tlim2) ** 2]
-                    if key.rate_limits:
-                        terms += [(rate1 / rlim1) ** 4, (rate2 / rlim2) ** 4]
-                else:
-                    terms = [(tau1 / tref1) ** 2, (tau2 / tref2) ** 2]
+            crit = criterion(key.objective)
+            refs = NlpRefs((tref1, tref2), (tlim1, tlim2), (rlim1, rlim2))
+            terms = crit.peak_terms((tau1, tau2), (rate1, rate2), refs, key.rate_limits)
+            if terms:
                 g += [t - epi for t in terms]
                 grid_cost = ca.mmax(ca.vertcat(*terms))
-            if key.objective is not Objective.MIN_TIME:
-                if key.torque_limits:
-                    g += [(tau1 / tlim1) ** 2 - 1.0, (tau2 / tlim2) ** 2 - 1.0]
-                if key.rate_limits:
-                    g += [(rate1 / rlim1) ** 2 - 1.0, (rate2 / rlim2) ** 2 - 1.0]
+            g += crit.limit_terms((tau1, tau2), (rate1, rate2), refs, key.torque_limits, key.rate_limits)
         xs = member.x(ca.vertcat(*xis))
         gg = ca.vertcat(xs - upper, -xs - upper, *g)
         self.nlp = Nlp(
             f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}",
             {"x": z, "p": p, "f": obj, "g": gg},
             {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)},
+            check_every=2,
         )
         self.lock = self.nlp.lock
         #: (grid objective, largest constraint value) at (z, p)
@@ -302,13 +297,7 @@ def optimise_family(
     # For ∫τ² the Gauss–Legendre cost is the dense one (to ~1e-9), so a clearly better NLP optimum than
     # the warm start needs no dense check (both measured by the NLP, at its duration).
     decisive = objective is Objective.MIN_TORQUE_SQUARED and nlp_cost < cost0 * (1.0 - 1e-6)
-    ratio = t_nlp / duration  # torques scale as 1/T², ∫τ² dt as 1/T³ (docs/method.md fact 5)
-    if objective is Objective.MIN_PEAK_TORQUE:
-        nlp_cost = math.sqrt(nlp_cost) * ratio**2
-    elif objective is Objective.MIN_TIME:
-        nlp_cost = t_nlp * nlp_cost**0.25
-    else:
-        nlp_cost *= ratio**3
+    nlp_cost = criterion(objective).from_nlp(nlp_cost, t_nlp, duration)  # in the request's units
     solver_stats = replace(run.stats, objective=nlp_cost)
     theta0_final = float(z[nlp.n_z - 2])
 

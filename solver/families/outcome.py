@@ -12,6 +12,7 @@ from solver.bounds import BaseRotationBounds
 from solver.families.algebra import FamilyShape
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment
 from solver.kinematics import JointConfig
+from solver.objectives import criterion
 from solver.problem import Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import Segment, Trajectory
@@ -57,15 +58,9 @@ class FamilyOutcome:
 
 
 def dense_cost(segment: Segment, objective: Objective, limits: Limits) -> float:
-    """The objective of ``segment`` on the core's dense grid (see :attr:`FamilyOutcome.cost`)."""
-    trajectory = Trajectory((segment,))
-    if objective is Objective.MIN_TORQUE_SQUARED:
-        return trajectory.effort()
-    if objective is Objective.MIN_TIME:
-        return trajectory.duration
-    (peak1, peak2), _ = trajectory.peaks()
-    ref = limits.torque if limits.torque is not None else (1.0, 1.0)
-    return max(peak1 / ref[0], peak2 / ref[1])
+    """The objective of ``segment`` on the core's dense grid (see :attr:`FamilyOutcome.cost`,
+    :meth:`solver.objectives.Criterion.dense_cost`)."""
+    return criterion(objective).dense_cost(Trajectory((segment,)), limits)
 
 
 def build_family_plan(
