@@ -27,12 +27,14 @@ import numpy as np
 import numpy.typing as npt
 
 from solver.result import PlanStatus, SolverStats
+from solver.single_step import SingleStepProblem
 
 __all__ = [
     "CONVERGED",
     "DEADLINE_STOP",
     "TIME_LIMITS",
     "Nlp",
+    "Params",
     "Run",
     "Solve",
     "balanced_duration",
@@ -41,6 +43,7 @@ __all__ = [
     "ipopt_options",
     "plan_status",
     "solver_builds",
+    "step_params",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -49,6 +52,8 @@ FloatArray = npt.NDArray[np.float64]
 CONVERGED = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
 #: IPOPT return statuses that mean a time limit was reached.
 TIME_LIMITS = frozenset({"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"})
+#: Limits are enforced this much inside in the NLPs, so that the dense check after the solve passes.
+LIMIT_SAFETY = 1e-3
 #: The status IPOPT reports when the deadline callback stopped it.
 DEADLINE_STOP = "User_Requested_Stop"
 
@@ -111,6 +116,71 @@ class _DeadlineCallback(ca.Callback):
 
     def eval(self, arg: Any) -> list[int]:
         return [1 if expired(self.deadline) else 0]
+
+
+class Params:
+    """Named NLP parameters (instead of positional slots): each name a scalar or a vector of a given
+    size, all in one CasADi symbol :attr:`sym`; :meth:`pack` builds the numeric vector by name."""
+
+    def __init__(self, name: str, sizes: Mapping[str, int]) -> None:
+        self.sizes = dict(sizes)
+        self.offsets: dict[str, int] = {}
+        total = 0
+        for key, size in self.sizes.items():
+            self.offsets[key] = total
+            total += size
+        self.sym = ca.SX.sym(name, total)
+
+    def __getitem__(self, name: str) -> Any:
+        """The symbol of ``name`` (a scalar for size 1, else a column of its size)."""
+        i, n = self.offsets[name], self.sizes[name]
+        return self.sym[i] if n == 1 else self.sym[i : i + n]
+
+    def pack(self, **values: Any) -> list[float]:
+        """The parameter vector: every name given once, scalars or sequences of the declared size."""
+        if set(values) != set(self.sizes):
+            raise ValueError(f"parameters {sorted(set(self.sizes) ^ set(values))} missing or unknown")
+        out: list[float] = []
+        for key, size in self.sizes.items():
+            v = values[key]
+            flat = [float(v)] if size == 1 and np.ndim(v) == 0 else [float(x) for x in np.ravel(v)]
+            if len(flat) != size:
+                raise ValueError(f"parameter {key} has {len(flat)} values, not {size}")
+            out += flat
+        return out
+
+
+def step_params(nodes: int) -> Params:
+    """The parameters of a single-step NLP (every family): the system's α0..α3, the step's boundary
+    values, the scale of the free coefficients, the duration the NLP sees, the bound on |x|, the
+    torque reference and limits, the rate limits, and ``nodes`` normalised instants τ."""
+    sizes = {"alpha": 4, "w_in": 1, "h": 1, "u_in": 1, "v_in": 1, "v_fin": 1, "u_fin_rest": 1, "sigma": 1,
+             "coef_scale": 1, "duration": 1, "x_upper": 1, "torque_ref": 2, "torque_limit": 2,
+             "rate_limit": 2, "taus": nodes}  # fmt: skip
+    return Params("p", sizes)
+
+
+def pack_step(
+    params: Params,
+    problem: SingleStepProblem,
+    coef_scale: float,
+    duration: float,
+    x_upper: float,
+    torque_ref: tuple[float, float],
+    rate_limit: tuple[float, float],
+    taus: Any,
+) -> list[float]:
+    """The :func:`step_params` vector of ``problem``: limits are enforced ``LIMIT_SAFETY`` inside
+    (``torque_ref`` is the torque limit when there is one, so that the dense check after the solve
+    passes)."""
+    k, safe = problem.k, 1.0 - LIMIT_SAFETY
+    return params.pack(
+        alpha=(k.alpha0, k.alpha1, k.alpha2, k.alpha3), w_in=problem.start.theta1, h=problem.h,
+        u_in=problem.u_in, v_in=problem.v_in, v_fin=problem.v_fin, u_fin_rest=problem.u_fin_rest,
+        sigma=float(problem.sigma), coef_scale=coef_scale, duration=duration, x_upper=x_upper,
+        torque_ref=torque_ref, torque_limit=(torque_ref[0] * safe, torque_ref[1] * safe),
+        rate_limit=(rate_limit[0] * safe, rate_limit[1] * safe), taus=taus,
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
-from solver.nlp import Nlp, Run, balanced_duration, cached, plan_status
+from solver.nlp import Nlp, Params, Run, balanced_duration, cached, pack_step, plan_status, step_params
 from solver.nlp import solver_builds as _solver_builds
 from solver.objectives import NlpRefs, criterion
 from solver.polynomial import QuarticPath, quintic
@@ -30,11 +30,6 @@ from solver.segments import QuarticSegment, Segment, Trajectory
 from solver.single_step import SingleStepProblem
 
 __all__ = ["OptimiseOutcome", "optimise_single_step", "peak_grid", "solver_builds"]
-
-#: Limits are enforced on the grid this much inside, so that the dense check after the solve passes.
-LIMIT_SAFETY = 1e-3
-
-_N_PARAMS = 23
 
 
 @dataclass(frozen=True)
@@ -66,13 +61,15 @@ class _Nlp:
     def __init__(self, key: _Structure, settings: SolverSettings) -> None:
         self.key = key
         z = ca.SX.sym("z", 3)  # (b4 / b4_scale, θ0_fin, epigraph value P)
-        # Parameters: the 23 values of _N_PARAMS, then the normalised instants τ of the time grid.
-        p = ca.SX.sym("p", _N_PARAMS + key.time_grid)
-        torques, rates, xs, cost_sq = _profiles(z, p, key.grid, key.time_grid)
+        self.params = params = step_params(key.time_grid)
+        p = params.sym
+        torques, rates, xs, cost_sq = _profiles(z, params, key.grid)
         tau1, tau2 = torques
         rate1, rate2 = rates
-        tref1, tref2, _rref1, _rref2, tlim1, tlim2, rlim1, rlim2 = (p[15 + i] for i in range(8))
-        upper = p[14]
+        tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
+        tlim1, tlim2 = params["torque_limit"][0], params["torque_limit"][1]
+        rlim1, rlim2 = params["rate_limit"][0], params["rate_limit"][1]
+        upper = params["x_upper"]
         g: list[Any] = [xs - upper, -xs - upper]  # <= 0
         # Epigraph in squares (solver.objectives): P >= (τ_j / ref_j)² per instant and joint, peak √P.
         crit = criterion(key.objective)
@@ -89,14 +86,19 @@ class _Nlp:
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
 
 
-def _profiles(z: Any, p: Any, grid: int, time_grid: int) -> tuple[Any, Any, Any, Any]:
+def _profiles(z: Any, params: Params, grid: int) -> tuple[Any, Any, Any, Any]:
     """Symbolic torques and joint rates on the time grid, x on the constraint grid, and ∫(τ1² + τ2²) dt."""
-    k = Coefficients(p[0], p[1], p[2], p[3], 0.0, 0.0, 0.0, 0.0, 0.0)
-    w_in, h, u_in, v_in, v_fin, u_fin_rest, sigma, b4_scale, duration = (p[4 + i] for i in range(9))
+    alpha = params["alpha"]
+    k = Coefficients(alpha[0], alpha[1], alpha[2], alpha[3], 0.0, 0.0, 0.0, 0.0, 0.0)
+    w_in, h, u_in, v_in, v_fin = (params[n] for n in ("w_in", "h", "u_in", "v_in", "v_fin"))
+    u_fin_rest, sigma, b4_scale, duration = (
+        params[n] for n in ("u_fin_rest", "sigma", "coef_scale", "duration")
+    )
     b4 = z[0] * b4_scale
     u_fin = k.alpha0 * z[1] + u_fin_rest
     path = QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, b4)
-    s, ds, dds = quintic(p[_N_PARAMS : _N_PARAMS + time_grid])
+    time_grid = params.sizes["taus"]
+    s, ds, dds = quintic(params["taus"])
     omega = h * s
     d_omega = h * ds / duration
     dd_omega = h * dds / duration**2
@@ -157,24 +159,15 @@ def optimise_single_step(
         time_grid=settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1,
     )
     nlp = _nlp(key, settings)
-    k = problem.k
     a_aff, _, _ = problem.x_affine(problem.h * np.linspace(0.0, 1.0, 21)[1:-1])
     b4_scale = 1.0 / (float(np.max(np.abs(a_aff))) or 1.0)
     ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
-    safe = 1.0 - LIMIT_SAFETY
 
     def params(margin: float, taus: np.ndarray[Any, np.dtype[np.float64]]) -> list[float]:
-        return [
-            k.alpha0, k.alpha1, k.alpha2, k.alpha3,
-            problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
-            float(problem.sigma), b4_scale, t_nlp,
-            0.0, 1.0 - min(margin, 0.5 * (1.0 - ends)),
-            tref[0], tref[1], rlim[0], rlim[1],
-            tref[0] * safe, tref[1] * safe, rlim[0] * safe, rlim[1] * safe,
-            *taus.tolist(),
-        ]  # fmt: skip
+        upper = 1.0 - min(margin, 0.5 * (1.0 - ends))
+        return pack_step(nlp.params, problem, b4_scale, t_nlp, upper, tref, rlim, taus)
 
     if window is None:
         t_lo = t_hi = problem.goal.theta0

@@ -54,7 +54,7 @@ from solver.collocation import (
 from solver.dynamics import base_rate
 from solver.kinematics import JointConfig
 from solver.model import System
-from solver.nlp import Run, expired, plan_status
+from solver.nlp import LIMIT_SAFETY, Run, expired, plan_status
 from solver.problem import AttitudeWindow, Limits
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import Trajectory
@@ -72,8 +72,6 @@ __all__ = [
 
 FloatArray = npt.NDArray[np.float64]
 
-#: Limits are enforced at the collocation points this much inside, so that the dense check passes.
-LIMIT_SAFETY = 1e-3
 #: Times the mesh is doubled when the momentum certificate fails on the coarse one.
 MESH_DOUBLINGS = 2
 _MAX_INTERVALS = 2000

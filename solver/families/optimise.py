@@ -24,7 +24,17 @@ from solver.families.algebra import (
 from solver.families.outcome import FamilyOutcome, finish_segment, warm_epigraph
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
 from solver.model import Coefficients
-from solver.nlp import Nlp, Run, balanced_duration, cached, plan_status, solver_builds
+from solver.nlp import (
+    Nlp,
+    Params,
+    Run,
+    balanced_duration,
+    cached,
+    pack_step,
+    plan_status,
+    solver_builds,
+    step_params,
+)
 from solver.objectives import NlpRefs, criterion
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
@@ -34,8 +44,6 @@ from solver.transform import x_of_v
 
 FloatArray = npt.NDArray[np.float64]
 
-#: Limits are enforced on the grid this much inside, so that the dense check after the solve passes.
-LIMIT_SAFETY = 1e-3
 
 #: Least numbers of NLP nodes for the richer families (``SolverSettings`` values are used when larger):
 #: Gauss–Legendre nodes for ∫(τ1² + τ2²) dt, uniform (then peak-refined) instants for the peak
@@ -51,7 +59,6 @@ _W_SCALE = 16.0
 #: A solution is kept over the warm start only if it is not worse by more than this (relative).
 _KEEP_TOL = 1e-12
 
-_N_PARAMS = 22
 
 #: Stop after a few consecutive iterations at the acceptable level: the richer NLPs reach dual
 #: infeasibility ~1e-9 quickly and then stall on round-off short of a 1e-10 tolerance.
@@ -82,7 +89,7 @@ class _Nlp:
     """One cached IPOPT solver per structure, its check function and a lock (one user at a time).
 
     Variables: z = (a / a_scale (n − 3), c / W_SCALE (k), θ0_fin, P (epigraph value)).
-    Parameters: the _N_PARAMS values, then ``key.peak_nodes`` time nodes τ (when there are any).
+    Parameters: :func:`solver.nlp.step_params` with ``key.peak_nodes`` time nodes τ (maybe none).
 
     ∫(τ1² + τ2²) dt uses ``key.quadrature_nodes`` Gauss–Legendre nodes, which cluster at the ends where
     the richer families' torques ramp up from zero, and integrate the smooth torque profiles to near
@@ -97,12 +104,15 @@ class _Nlp:
         self.peak = key.objective is not Objective.MIN_TORQUE_SQUARED
         self.n_z = shape.u_free + shape.w_extra + 2
         z = ca.SX.sym("z", self.n_z)
-        p = ca.SX.sym("p", _N_PARAMS + key.peak_nodes)
-        member = _member(key, z, p)
-        tref1, tref2, _rref1, _rref2, tlim1, tlim2, rlim1, rlim2 = (p[14 + i] for i in range(8))
-        duration = p[12]
+        self.params = params = step_params(key.peak_nodes)
+        p = params.sym
+        member = _member(key, z, params)
+        tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
+        tlim1, tlim2 = params["torque_limit"][0], params["torque_limit"][1]
+        rlim1, rlim2 = params["rate_limit"][0], params["rate_limit"][1]
+        duration = params["duration"]
         epi = z[self.n_z - 1]
-        upper = p[13]
+        upper = params["x_upper"]
         xis: list[Any] = [ca.DM(np.arange(1, key.grid + 1) / (key.grid + 1))]
         obj: Any = epi
         grid_cost: Any = epi
@@ -114,7 +124,7 @@ class _Nlp:
             obj = duration * ca.dot(ca.DM(weights), quad.tau1 * quad.tau1 + quad.tau2 * quad.tau2)
             grid_cost = obj
         if key.peak_nodes:
-            prof = member(p[_N_PARAMS:])
+            prof = member(params["taus"])
             xis.append(prof.xi)
             tau1, tau2, rate1, rate2 = prof.tau1, prof.tau2, prof.d_q1, prof.d_q2
             crit = criterion(key.objective)
@@ -156,10 +166,14 @@ class _Member:
         return x_of_v(self.k, -horner(derivative(self.ucoef), xi) / self.h)
 
 
-def _member(key: _Structure, z: Any, p: Any) -> _Member:
+def _member(key: _Structure, z: Any, params: Params) -> _Member:
     shape = key.shape
-    k = Coefficients(p[0], p[1], p[2], p[3], 0.0, 0.0, 0.0, 0.0, 0.0)
-    _w_in, h, u_in, v_in, v_fin, u_fin_rest, sigma, a_scale, duration = (p[4 + i] for i in range(9))
+    alpha = params["alpha"]
+    k = Coefficients(alpha[0], alpha[1], alpha[2], alpha[3], 0.0, 0.0, 0.0, 0.0, 0.0)
+    h, u_in, v_in, v_fin = (params[n] for n in ("h", "u_in", "v_in", "v_fin"))
+    u_fin_rest, sigma, a_scale, duration = (
+        params[n] for n in ("u_fin_rest", "sigma", "coef_scale", "duration")
+    )
     a = [z[i] * a_scale for i in range(shape.u_free)]
     c = [z[shape.u_free + j] * _W_SCALE for j in range(shape.w_extra)]
     theta0_final = z[shape.u_free + shape.w_extra]
@@ -230,22 +244,14 @@ def optimise_family(
         peak_nodes=max(settings.time_grid, MIN_PEAK_NODES) if peak or limited else 0,
     )
     nlp = _nlp(key, settings)
-    k = problem.k
     a_scale = _a_scale(problem)
     ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
-    safe = 1.0 - LIMIT_SAFETY
 
-    def base(margin: float) -> list[float]:
-        return [
-            k.alpha0, k.alpha1, k.alpha2, k.alpha3,
-            problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
-            float(problem.sigma), a_scale, t_nlp,
-            1.0 - min(margin, 0.5 * (1.0 - ends)),
-            tref[0], tref[1], rlim[0], rlim[1],
-            tref[0] * safe, tref[1] * safe, rlim[0] * safe, rlim[1] * safe,
-        ]  # fmt: skip
+    def base(margin: float, taus: Any) -> list[float]:
+        upper = 1.0 - min(margin, 0.5 * (1.0 - ends))
+        return pack_step(nlp.params, problem, a_scale, t_nlp, upper, tref, rlim, taus)
 
     t_lo, t_hi = (problem.goal.theta0, problem.goal.theta0) if window is None else (window.lo, window.hi)
     u0, w0 = warm.padded(shape)
@@ -268,14 +274,14 @@ def optimise_family(
         t_nlp = balanced_duration(duration, p0)
     z = np.asarray(z0, dtype=float)
     for _attempt in range(2):  # the second attempt only if the exact certificate fails the first
-        params = base(margin) + uniform
+        params = base(margin, uniform)
         first = z.tolist()  # the warm start, then the first attempt's optimum
         with nlp.lock:
             for stage in range(2 if key.peak_nodes else 1):
                 if stage == 1:
                     seg1 = FamilySegment(_path_of(problem, shape, z, a_scale), t_nlp, 0.0, 0.0, 0.0)
                     grid = peak_grid(seg1, key.peak_nodes, tref, rlim, key.rate_limits)
-                    params = base(margin) + grid.tolist()
+                    params = base(margin, grid)
                 start = first if stage == 0 else z.tolist()
                 if nlp.peak:
                     start[-1] = 1.01 * float(nlp.check(start, params)[0]) + 1e-9
