@@ -42,6 +42,7 @@ __all__ = [
     "expired",
     "ipopt_options",
     "plan_status",
+    "solve_stages",
     "solver_builds",
     "step_params",
 ]
@@ -261,6 +262,57 @@ class Run:
     def stats(self) -> SolverStats:
         """The statistics as a plan result carries them."""
         return SolverStats("ipopt", self.status, self.iterations, self.elapsed)
+
+
+def solve_stages(
+    nlp: Nlp,
+    run: Run,
+    deadline: float | None,
+    *,
+    margin: float,
+    start: Callable[[FloatArray | None], list[float]],
+    params: Callable[[float, FloatArray | None], list[float]],
+    refine: Callable[[FloatArray], Any] | None,
+    epigraph: Callable[[list[float], list[float]], list[float]],
+    accept: Callable[[FloatArray], bool],
+    bounds: Mapping[str, Any],
+    locked: Callable[[FloatArray, list[float]], None] | None = None,
+    attempts: int = 2,
+) -> FloatArray:
+    """The solve of every single-step NLP: the margin retry around the peak-grid refinement.
+
+    Each attempt solves from ``start(previous optimum or None)`` with ``params(margin, None)`` (the
+    uniform nodes), then, when ``refine`` is given, again from that optimum with
+    ``params(margin, refine(optimum))`` (nodes moved onto its peaks); ``epigraph(x0, p)`` sets the
+    epigraph variable's start. ``locked(z, p)`` runs with the solver's lock still held. An attempt
+    that does not converge ends the loop; one whose optimum ``accept`` (the exact certificate) ends
+    it too; otherwise the margin grows tenfold (+1e-3) and the next attempt starts. Returns the last
+    optimum; ``run`` has the statistics and the last status.
+    """
+    z: FloatArray | None = None
+    for _attempt in range(attempts):
+        x0 = start(z)
+        p = params(margin, None)
+        converged = True
+        with nlp.lock:
+            for stage in range(2 if refine is not None else 1):
+                if stage == 1:
+                    assert refine is not None and z is not None
+                    p = params(margin, refine(z))
+                    x0 = z.tolist()
+                solve = run.add(nlp.solve(deadline, x0=epigraph(x0, p), p=p, **bounds))
+                z = solve.x
+                converged = solve.converged
+                if not converged:
+                    break
+            assert z is not None
+            if locked is not None:
+                locked(z, p)
+        if not converged or accept(z):
+            break
+        margin = 10.0 * margin + 1e-3
+    assert z is not None
+    return z
 
 
 def plan_status(

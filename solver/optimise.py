@@ -20,7 +20,17 @@ from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
-from solver.nlp import Nlp, Params, Run, balanced_duration, cached, pack_step, plan_status, step_params
+from solver.nlp import (
+    Nlp,
+    Params,
+    Run,
+    balanced_duration,
+    cached,
+    pack_step,
+    plan_status,
+    solve_stages,
+    step_params,
+)
 from solver.nlp import solver_builds as _solver_builds
 from solver.objectives import NlpRefs, criterion
 from solver.polynomial import QuarticPath, quintic
@@ -28,6 +38,8 @@ from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
 from solver.segments import QuarticSegment, Segment, Trajectory
 from solver.single_step import SingleStepProblem
+
+FloatArray = np.ndarray[Any, np.dtype[np.float64]]
 
 __all__ = ["OptimiseOutcome", "optimise_single_step", "peak_grid", "solver_builds"]
 
@@ -183,77 +195,58 @@ def optimise_single_step(
     z0 = [start_point[0] / b4_scale if z_fix is None else z_fix, min(max(start_point[1], t_lo), t_hi), 0.0]
     uniform = np.linspace(0.0, 1.0, key.time_grid)
     peak_objective = key.objective is not Objective.MIN_TORQUE_SQUARED
-    margin = settings.margin
     run = Run()
     limited = limits.torque is not None or limits.joint_rate is not None
     t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
     if objective is Objective.MIN_TIME or not limited:
-        tau0, rate0 = nlp.profile(z0, params(margin, uniform))
+        tau0, rate0 = nlp.profile(z0, params(settings.margin, uniform))
         p0 = _epigraph_start(
             Objective.MIN_TIME, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits
         )
         t_nlp = balanced_duration(duration, p0)
-    z = np.asarray(z0, dtype=float)
-    for _attempt in range(2):  # the second attempt only if the exact certificate fails the first
-        p = params(margin, uniform)
-        with nlp.lock:
-            tau0, rate0 = nlp.profile(z0, p)
-            z0[2] = _epigraph_start(
-                objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits
-            )
-            passes = 2 if peak_objective else 1
-            for stage in range(passes):
-                if stage == 1:
-                    b4_1 = float(z[0] * b4_scale) if z_fix is None else float(fixed_b4 or 0.0)
-                    p = params(margin, _refined_grid(problem, b4_1, min(max(float(z[1]), t_lo), t_hi),
-                                                     key.time_grid, tref, rlim, key.rate_limits))  # fmt: skip
-                    tau0, rate0 = nlp.profile(z.tolist(), p)
-                    z[2] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim,
-                                           key.rate_limits)  # fmt: skip
-                solve = run.add(nlp.nlp.solve(settings.deadline, x0=z0 if stage == 0 else z.tolist(), p=p,
-                                              lbx=lbx, ubx=ubx, ubg=0.0))  # fmt: skip
-                z = solve.x
-                if not solve.converged:
-                    break
-        # IPOPT may relax bounds by ~1e-8: bring θ0_fin back into its window (b4 exactly when fixed).
-        b4 = float(z[0] * b4_scale) if fixed_b4 is None else float(fixed_b4)
-        theta0_final = min(max(float(z[1]), t_lo), t_hi)
-        status, detail = plan_status(run.status, limited=limited)
-        if status is PlanStatus.OK and not np.all(np.isfinite(z)):
-            status, detail = PlanStatus.SOLVER_FAILED, "IPOPT returned a non-finite point"
-        if status is not PlanStatus.OK:
-            return OptimiseOutcome(status, detail, b4, theta0_final, duration, None, run.stats)
-        cert = problem.certificate(b4, theta0_final)
-        if cert.satisfied:
-            final_duration = duration
-            if objective is Objective.MIN_TIME:
-                step = Trajectory((problem.segment(b4, theta0_final, duration),))
-                final_duration = step.shortest_duration(limits.torque, limits.joint_rate)
-            return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, run.stats)
-        margin = 10.0 * margin + 1e-3
-        z0 = [
-            start_point[0] / b4_scale if z_fix is None else z_fix,
-            min(max(start_point[1], t_lo), t_hi),
-            0.0,
-        ]
-    detail = f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])"
-    return OptimiseOutcome(PlanStatus.SOLVER_FAILED, detail, b4, theta0_final, duration, cert, run.stats)
+    start_z = list(z0)
 
+    def epigraph(x0: list[float], p: list[float]) -> list[float]:
+        tau0, rate0 = nlp.profile(x0, p)
+        x0[2] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
+        return x0
 
-def _refined_grid(
-    problem: SingleStepProblem,
-    b4: float,
-    theta0_final: float,
-    n: int,
-    tref: tuple[float, float],
-    rlim: tuple[float, float],
-    rate_limits: bool,
-) -> np.ndarray[Any, np.dtype[np.float64]]:
-    """The refined grid of :func:`peak_grid` for the quartic step (b4, θ0_fin)."""
-    seg = problem.segment(b4, theta0_final, 1.0)
-    if not isinstance(seg, QuarticSegment):
-        return np.linspace(0.0, 1.0, n)
-    return peak_grid(seg, n, tref, rlim, rate_limits)
+    def b4_of(z: FloatArray) -> float:
+        # IPOPT may relax bounds by ~1e-8: b4 exactly when fixed
+        return float(z[0] * b4_scale) if fixed_b4 is None else float(fixed_b4)
+
+    def refine(z: FloatArray) -> Any:
+        # the refined grid of peak_grid for the quartic step at z
+        seg = problem.segment(b4_of(z), min(max(float(z[1]), t_lo), t_hi), 1.0)
+        if not isinstance(seg, QuarticSegment):
+            return np.linspace(0.0, 1.0, key.time_grid)
+        return peak_grid(seg, key.time_grid, tref, rlim, key.rate_limits)
+
+    def certified(z: FloatArray) -> bool:
+        return problem.certificate(b4_of(z), min(max(float(z[1]), t_lo), t_hi)).satisfied
+
+    z = solve_stages(
+        nlp.nlp, run, settings.deadline, margin=settings.margin, start=lambda _z: list(start_z),
+        params=lambda m, taus: params(m, uniform if taus is None else taus),
+        refine=refine if peak_objective else None, epigraph=epigraph, accept=certified,
+        bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},
+    )  # fmt: skip
+    b4 = b4_of(z)
+    theta0_final = min(max(float(z[1]), t_lo), t_hi)  # back into the window (IPOPT relaxes bounds)
+    status, detail = plan_status(run.status, limited=limited)
+    if status is PlanStatus.OK and not np.all(np.isfinite(z)):
+        status, detail = PlanStatus.SOLVER_FAILED, "IPOPT returned a non-finite point"
+    if status is not PlanStatus.OK:
+        return OptimiseOutcome(status, detail, b4, theta0_final, duration, None, run.stats)
+    cert = problem.certificate(b4, theta0_final)
+    if not cert.satisfied:
+        detail = f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])"
+        return OptimiseOutcome(PlanStatus.SOLVER_FAILED, detail, b4, theta0_final, duration, cert, run.stats)
+    final_duration = duration
+    if objective is Objective.MIN_TIME:
+        step = Trajectory((problem.segment(b4, theta0_final, duration),))
+        final_duration = step.shortest_duration(limits.torque, limits.joint_rate)
+    return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, run.stats)
 
 
 def peak_grid(

@@ -10,6 +10,7 @@ import casadi as ca
 import numpy as np
 import numpy.typing as npt
 
+from solver import nlp as driver
 from solver.errors import InputError
 from solver.families.algebra import (
     FamilyShape,
@@ -24,17 +25,6 @@ from solver.families.algebra import (
 from solver.families.outcome import FamilyOutcome, finish_segment, warm_epigraph
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
 from solver.model import Coefficients
-from solver.nlp import (
-    Nlp,
-    Params,
-    Run,
-    balanced_duration,
-    cached,
-    pack_step,
-    plan_status,
-    solver_builds,
-    step_params,
-)
 from solver.objectives import NlpRefs, criterion
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
@@ -104,7 +94,7 @@ class _Nlp:
         self.peak = key.objective is not Objective.MIN_TORQUE_SQUARED
         self.n_z = shape.u_free + shape.w_extra + 2
         z = ca.SX.sym("z", self.n_z)
-        self.params = params = step_params(key.peak_nodes)
+        self.params = params = driver.step_params(key.peak_nodes)
         p = params.sym
         member = _member(key, z, params)
         tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
@@ -136,7 +126,7 @@ class _Nlp:
             g += crit.limit_terms((tau1, tau2), (rate1, rate2), refs, key.torque_limits, key.rate_limits)
         xs = member.x(ca.vertcat(*xis))
         gg = ca.vertcat(xs - upper, -xs - upper, *g)
-        self.nlp = Nlp(
+        self.nlp = driver.Nlp(
             f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}",
             {"x": z, "p": p, "f": obj, "g": gg},
             {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)},
@@ -166,7 +156,7 @@ class _Member:
         return x_of_v(self.k, -horner(derivative(self.ucoef), xi) / self.h)
 
 
-def _member(key: _Structure, z: Any, params: Params) -> _Member:
+def _member(key: _Structure, z: Any, params: driver.Params) -> _Member:
     shape = key.shape
     alpha = params["alpha"]
     k = Coefficients(alpha[0], alpha[1], alpha[2], alpha[3], 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -184,11 +174,11 @@ def _member(key: _Structure, z: Any, params: Params) -> _Member:
 
 def family_solver_builds() -> int:
     """How many family NLPs have been built in this process (a solver is never built per request)."""
-    return solver_builds("family")
+    return driver.solver_builds("family")
 
 
 def _nlp(key: _Structure, settings: SolverSettings) -> _Nlp:
-    return cached("family", (key, settings), lambda ks: _Nlp(*ks))
+    return driver.cached("family", (key, settings), lambda ks: _Nlp(*ks))
 
 
 def _a_scale(problem: SingleStepProblem) -> float:
@@ -251,7 +241,7 @@ def optimise_family(
 
     def base(margin: float, taus: Any) -> list[float]:
         upper = 1.0 - min(margin, 0.5 * (1.0 - ends))
-        return pack_step(nlp.params, problem, a_scale, t_nlp, upper, tref, rlim, taus)
+        return driver.pack_step(nlp.params, problem, a_scale, t_nlp, upper, tref, rlim, taus)
 
     t_lo, t_hi = (problem.goal.theta0, problem.goal.theta0) if window is None else (window.lo, window.hi)
     u0, w0 = warm.padded(shape)
@@ -265,41 +255,41 @@ def optimise_family(
     lbx = [-ca.inf] * (nlp.n_z - 2) + [t_lo, 0.0]
     ubx = [ca.inf] * (nlp.n_z - 2) + [t_hi, ca.inf if nlp.peak else 0.0]
     uniform = np.linspace(0.0, 1.0, key.peak_nodes).tolist()
-    run = Run()
-    margin = settings.margin
+    run = driver.Run()
     cert: FamilyCertificate | None = None
     t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
     if objective is Objective.MIN_TIME or not limited:
         p0 = warm_epigraph(problem, shape, (u0, w0, float(z0[-2])), duration, tref, rlim, limits)
-        t_nlp = balanced_duration(duration, p0)
-    z = np.asarray(z0, dtype=float)
-    for _attempt in range(2):  # the second attempt only if the exact certificate fails the first
-        params = base(margin, uniform)
-        first = z.tolist()  # the warm start, then the first attempt's optimum
-        with nlp.lock:
-            for stage in range(2 if key.peak_nodes else 1):
-                if stage == 1:
-                    seg1 = FamilySegment(_path_of(problem, shape, z, a_scale), t_nlp, 0.0, 0.0, 0.0)
-                    grid = peak_grid(seg1, key.peak_nodes, tref, rlim, key.rate_limits)
-                    params = base(margin, grid)
-                start = first if stage == 0 else z.tolist()
-                if nlp.peak:
-                    start[-1] = 1.01 * float(nlp.check(start, params)[0]) + 1e-9
-                solve = run.add(
-                    nlp.nlp.solve(settings.deadline, x0=start, p=params, lbx=lbx, ubx=ubx, ubg=0.0)
-                )
-                z = solve.x
-                if not solve.converged:
-                    break
-            cost0, gmax0 = (float(v) for v in nlp.check(z0, params))
-            nlp_cost, gmax = (float(v) for v in nlp.check(z, params))
-        if not solve.converged:
-            break
+        t_nlp = driver.balanced_duration(duration, p0)
+    checks: dict[str, float] = {}
+
+    def epigraph(x0: list[float], p: list[float]) -> list[float]:
+        if nlp.peak:
+            x0[-1] = 1.01 * float(nlp.check(x0, p)[0]) + 1e-9
+        return x0
+
+    def refine(z: FloatArray) -> Any:
+        seg = FamilySegment(_path_of(problem, shape, z, a_scale), t_nlp, 0.0, 0.0, 0.0)
+        return peak_grid(seg, key.peak_nodes, tref, rlim, key.rate_limits)
+
+    def locked(z: FloatArray, p: list[float]) -> None:  # (grid cost, worst constraint) of z0 and z
+        checks["cost0"], checks["gmax0"] = (float(v) for v in nlp.check(z0, p))
+        checks["cost"], checks["gmax"] = (float(v) for v in nlp.check(z, p))
+
+    def certified(z: FloatArray) -> bool:
+        nonlocal cert
         z[nlp.n_z - 2] = min(max(float(z[nlp.n_z - 2]), t_lo), t_hi)  # IPOPT may relax bounds by ~1e-8
         cert = _path_of(problem, shape, z, a_scale).certify()
-        if cert.satisfied:
-            break
-        margin = 10.0 * margin + 1e-3
+        return cert.satisfied
+
+    z = driver.solve_stages(
+        nlp.nlp, run, settings.deadline, margin=settings.margin,
+        start=lambda prev: list(z0) if prev is None else prev.tolist(),
+        params=lambda m, taus: base(m, uniform if taus is None else taus),
+        refine=refine if key.peak_nodes else None, epigraph=epigraph, accept=certified,
+        bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0}, locked=locked,
+    )  # fmt: skip
+    cost0, gmax0, nlp_cost, gmax = checks["cost0"], checks["gmax0"], checks["cost"], checks["gmax"]
     # For ∫τ² the Gauss–Legendre cost is the dense one (to ~1e-9), so a clearly better NLP optimum than
     # the warm start needs no dense check (both measured by the NLP, at its duration).
     decisive = objective is Objective.MIN_TORQUE_SQUARED and nlp_cost < cost0 * (1.0 - 1e-6)
@@ -314,7 +304,7 @@ def optimise_family(
             status, detail, shape, theta0_final, nlp_cost=nlp_cost, stats=solver_stats, **fields
         )
 
-    status, detail = plan_status(run.status, limited=limited)
+    status, detail = driver.plan_status(run.status, limited=limited)
     if status is PlanStatus.OK and (not np.all(np.isfinite(z)) or gmax > 1e-6):
         status, detail = PlanStatus.SOLVER_FAILED, f"IPOPT: {run.status}, constraint violation {gmax:.3g}"
     if status is not PlanStatus.OK:
