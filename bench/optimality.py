@@ -9,7 +9,8 @@ min ∫(τ1² + τ2²) dt, θ0_fin fixed inside the single-step range), one run 
 - the refinement (``solver.refine.refine``, warm-started from the (8, 4) plan),
 
 each as its cost (∫τ² on the core's dense grid, :meth:`Trajectory.effort`) over the reference optimum
-(``tests/solver/reference_optimum.py``: the same collocation on a fine mesh, IPOPT to 1e-12), next to
+(``FINE`` below, as ``tests/solver/reference_optimum.py``: the same collocation on a fine mesh, IPOPT
+to 1e-12), next to
 median wall times: ``total`` is the whole call (endpoints, feasibility, paper warm start, NLP, certificate,
 sampling), ``nlp`` IPOPT's time inside it. The refinement's total includes its warm start (the (8, 4)
 plan). Each time is the median of ``--repeats`` calls after a warm-up (the NLPs are built once, before
@@ -40,9 +41,12 @@ if str(ROOT) not in sys.path:
 import solver  # noqa: E402
 from solver import JointConfig, Objective, resolve_endpoints  # noqa: E402
 from solver.families import FamilyShape  # noqa: E402
-from solver.refine import refine  # noqa: E402
+from solver.refine import RefineSettings, refine  # noqa: E402
 from solver.segments import Trajectory  # noqa: E402
-from tests.solver.reference_optimum import reference_optimum  # noqa: E402
+
+#: The reference mesh (as tests/solver/reference_optimum.py): 160 intervals of 4 Radau points, IPOPT to
+#: 1e-12; bench/ does not import from tests/.
+FINE = RefineSettings(intervals=160, degree=4, tol=1e-12, max_iter=500, max_cpu_time=120.0)
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from cases import EXAMPLES, random_requests  # noqa: E402
@@ -122,7 +126,7 @@ def measure(name: str, start: JointConfig, goal: JointConfig, repeats: int) -> d
         "certificate_ok": bool(out.certificate and out.certificate.satisfied),
     }
     began = time.perf_counter()
-    ref = reference_optimum(TABLE1, s, g, refined, duration=DURATION)
+    ref = refine(TABLE1, s, g, refined, duration=DURATION, settings=FINE)
     row["reference"] = {"cost": ref.cost, "status": ref.status.value, "solve_s": time.perf_counter() - began}
     for label in ("paper", "middle", "best", "refined"):
         if "cost" in row.get(label, {}):
