@@ -14,6 +14,7 @@ import numpy as np
 import numpy.typing as npt
 
 from solver.model import Coefficients
+from solver.transform import x_of_v
 
 __all__ = ["QuarticPath", "quintic", "quintic_peak_acceleration", "quintic_peak_rate"]
 
@@ -104,7 +105,7 @@ class QuarticPath:
         v = -(c1 + omega * (2.0 * c2 + omega * (3.0 * c3 + omega * 4.0 * b4)))
         dv = -(2.0 * c2 + omega * (6.0 * c3 + omega * 12.0 * b4))
         ddv = -(6.0 * c3 + omega * 24.0 * b4)
-        return (v - self.k.alpha1) * scale, dv * scale, ddv * scale
+        return x_of_v(self.k, v), dv * scale, ddv * scale
 
     def x_polynomial(self) -> FloatArray:
         """Coefficients of x(ω) = (v − α1)/(2 α3), highest power first (a cubic in ω)."""
