@@ -22,7 +22,7 @@ from solver.motion import Motion
 from solver.planner import PlanningProblem, plan, plan_single_step, plan_three_step
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.refine import MomentumCertificate, RefineSettings
-from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
+from solver.result import Method, Plan, PlanResult, PlanStatus, Refinement, SolverStats
 from solver.segments import SegmentKind
 from solver.single_step import SingleStepProblem
 
@@ -52,6 +52,7 @@ __all__ = [
     "PlanStatus",
     "PlanningProblem",
     "RefineSettings",
+    "Refinement",
     "SegmentKind",
     "SingleStepProblem",
     "SingleStepRange",
