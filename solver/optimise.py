@@ -10,8 +10,6 @@ exact certificate is run; a solution that fails it is not a success.
 from __future__ import annotations
 
 import math
-import threading
-import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,18 +20,28 @@ from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
+from solver.nlp import (
+    Nlp,
+    Params,
+    Run,
+    balanced_duration,
+    cached,
+    pack_step,
+    plan_status,
+    solve_stages,
+    step_params,
+)
+from solver.nlp import solver_builds as _solver_builds
+from solver.objectives import NlpRefs, criterion
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
 from solver.segments import QuarticSegment, Segment, Trajectory
 from solver.single_step import SingleStepProblem
 
+FloatArray = np.ndarray[Any, np.dtype[np.float64]]
+
 __all__ = ["OptimiseOutcome", "optimise_single_step", "peak_grid", "solver_builds"]
-
-#: Limits are enforced on the grid this much inside, so that the dense check after the solve passes.
-LIMIT_SAFETY = 1e-3
-
-_N_PARAMS = 23
 
 
 @dataclass(frozen=True)
@@ -60,57 +68,49 @@ class _Structure:
 
 
 class _Nlp:
-    """One cached IPOPT solver and its helper function; a lock serialises its use across threads."""
+    """One cached IPOPT solver (:class:`solver.nlp.Nlp`, with its lock) and its helper function."""
 
     def __init__(self, key: _Structure, settings: SolverSettings) -> None:
         self.key = key
-        self.lock = threading.Lock()
         z = ca.SX.sym("z", 3)  # (b4 / b4_scale, θ0_fin, epigraph value P)
-        # Parameters: the 23 values of _N_PARAMS, then the normalised instants τ of the time grid.
-        p = ca.SX.sym("p", _N_PARAMS + key.time_grid)
-        torques, rates, xs, cost_sq = _profiles(z, p, key.grid, key.time_grid)
+        self.params = params = step_params(key.time_grid)
+        p = params.sym
+        torques, rates, xs, cost_sq = _profiles(z, params, key.grid)
         tau1, tau2 = torques
         rate1, rate2 = rates
-        tref1, tref2, _rref1, _rref2, tlim1, tlim2, rlim1, rlim2 = (p[15 + i] for i in range(8))
-        upper = p[14]
+        tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
+        tlim1, tlim2 = params["torque_limit"][0], params["torque_limit"][1]
+        rlim1, rlim2 = params["rate_limit"][0], params["rate_limit"][1]
+        upper = params["x_upper"]
         g: list[Any] = [xs - upper, -xs - upper]  # <= 0
-        # Epigraph in squares: P >= (τ_j / ref_j)² is one smooth constraint per instant and joint; the
-        # peak is √P. For min_time, P >= (τ_j / τmax_j)² and P >= (q̇_j / q̇max_j)⁴ give T* = T·P^¼.
-        obj: Any
-        if key.objective is Objective.MIN_TORQUE_SQUARED:
-            obj = cost_sq
-        else:
-            obj = z[2]
-            if key.objective is Objective.MIN_TIME:
-                g += [(tau1 / tlim1) ** 2 - z[2], (tau2 / tlim2) ** 2 - z[2]]
-                if key.rate_limits:
-                    g += [(rate1 / rlim1) ** 4 - z[2], (rate2 / rlim2) ** 4 - z[2]]
-            else:
-                g += [(tau1 / tref1) ** 2 - z[2], (tau2 / tref2) ** 2 - z[2]]
-        if key.objective is not Objective.MIN_TIME:
-            if key.torque_limits:
-                g += [(tau1 / tlim1) ** 2 - 1.0, (tau2 / tlim2) ** 2 - 1.0]
-            if key.rate_limits:
-                g += [(rate1 / rlim1) ** 2 - 1.0, (rate2 / rlim2) ** 2 - 1.0]
+        # Epigraph in squares (solver.objectives): P >= (τ_j / ref_j)² per instant and joint, peak √P.
+        crit = criterion(key.objective)
+        refs = NlpRefs((tref1, tref2), (tlim1, tlim2), (rlim1, rlim2))
+        obj: Any = z[2] if crit.epigraph else crit.integral_objective(lambda: cost_sq)
+        g += [t - z[2] for t in crit.peak_terms(torques, rates, refs, key.rate_limits)]
+        g += crit.limit_terms(torques, rates, refs, key.torque_limits, key.rate_limits)
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
-        self.solver = ca.nlpsol(
-            f"ffplan_{key.objective.value}",
-            "ipopt",
-            {"x": z, "p": p, "f": obj, "g": gg},
-            settings.ipopt_options(),
-        )
+        # a solve takes ~10 iterations of ~0.1 ms: the deadline is looked at every 4th
+        self.nlp = Nlp(f"ffplan_{key.objective.value}", {"x": z, "p": p, "f": obj, "g": gg},
+                       settings.ipopt_options(), check_every=4)  # fmt: skip
+        self.lock = self.nlp.lock
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
 
 
-def _profiles(z: Any, p: Any, grid: int, time_grid: int) -> tuple[Any, Any, Any, Any]:
+def _profiles(z: Any, params: Params, grid: int) -> tuple[Any, Any, Any, Any]:
     """Symbolic torques and joint rates on the time grid, x on the constraint grid, and ∫(τ1² + τ2²) dt."""
-    k = Coefficients(p[0], p[1], p[2], p[3], 0.0, 0.0, 0.0, 0.0, 0.0)
-    w_in, h, u_in, v_in, v_fin, u_fin_rest, sigma, b4_scale, duration = (p[4 + i] for i in range(9))
+    alpha = params["alpha"]
+    k = Coefficients(alpha[0], alpha[1], alpha[2], alpha[3], 0.0, 0.0, 0.0, 0.0, 0.0)
+    w_in, h, u_in, v_in, v_fin = (params[n] for n in ("w_in", "h", "u_in", "v_in", "v_fin"))
+    u_fin_rest, sigma, b4_scale, duration = (
+        params[n] for n in ("u_fin_rest", "sigma", "coef_scale", "duration")
+    )
     b4 = z[0] * b4_scale
     u_fin = k.alpha0 * z[1] + u_fin_rest
     path = QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, b4)
-    s, ds, dds = quintic(p[_N_PARAMS : _N_PARAMS + time_grid])
+    time_grid = params.sizes["taus"]
+    s, ds, dds = quintic(params["taus"])
     omega = h * s
     d_omega = h * ds / duration
     dd_omega = h * dds / duration**2
@@ -134,32 +134,14 @@ def _simpson(n: int) -> np.ndarray[Any, np.dtype[np.float64]]:
     return w / (n - 1)
 
 
-_builds = 0
-
-
 def solver_builds() -> int:
     """How many NLPs have been built in this process (for tests: a solver is never built per request)."""
-    return _builds
-
-
-_cache: dict[tuple[_Structure, SolverSettings], _Nlp] = {}
-_cache_lock = threading.Lock()
+    return _solver_builds("paper")
 
 
 def _nlp(key: _Structure, settings: SolverSettings) -> _Nlp:
     """The cached NLP for this structure and settings, built on first use (once, even under threads)."""
-    global _builds
-    with _cache_lock:
-        nlp = _cache.get((key, settings))
-        if nlp is None:
-            _builds += 1
-            nlp = _Nlp(key, settings)
-            _cache[(key, settings)] = nlp
-        return nlp
-
-
-_OK = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
-_LIMIT = {"Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"}
+    return cached("paper", (key, settings), lambda ks: _Nlp(*ks))
 
 
 def optimise_single_step(
@@ -189,24 +171,15 @@ def optimise_single_step(
         time_grid=settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1,
     )
     nlp = _nlp(key, settings)
-    k = problem.k
     a_aff, _, _ = problem.x_affine(problem.h * np.linspace(0.0, 1.0, 21)[1:-1])
     b4_scale = 1.0 / (float(np.max(np.abs(a_aff))) or 1.0)
     ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
-    safe = 1.0 - LIMIT_SAFETY
 
     def params(margin: float, taus: np.ndarray[Any, np.dtype[np.float64]]) -> list[float]:
-        return [
-            k.alpha0, k.alpha1, k.alpha2, k.alpha3,
-            problem.start.theta1, problem.h, problem.u_in, problem.v_in, problem.v_fin, problem.u_fin_rest,
-            float(problem.sigma), b4_scale, duration,
-            0.0, 1.0 - min(margin, 0.5 * (1.0 - ends)),
-            tref[0], tref[1], rlim[0], rlim[1],
-            tref[0] * safe, tref[1] * safe, rlim[0] * safe, rlim[1] * safe,
-            *taus.tolist(),
-        ]  # fmt: skip
+        upper = 1.0 - min(margin, 0.5 * (1.0 - ends))
+        return pack_step(nlp.params, problem, b4_scale, t_nlp, upper, tref, rlim, taus)
 
     if window is None:
         t_lo = t_hi = problem.goal.theta0
@@ -222,83 +195,58 @@ def optimise_single_step(
     z0 = [start_point[0] / b4_scale if z_fix is None else z_fix, min(max(start_point[1], t_lo), t_hi), 0.0]
     uniform = np.linspace(0.0, 1.0, key.time_grid)
     peak_objective = key.objective is not Objective.MIN_TORQUE_SQUARED
-    margin = settings.margin
-    iterations, elapsed = 0, 0.0
-    status_name = "not_run"
-    z = np.asarray(z0, dtype=float)
-    for attempt in range(2):  # the second attempt only if the exact certificate fails the first
-        p = params(margin, uniform)
-        with nlp.lock:
-            tau0, rate0 = nlp.profile(z0, p)
-            z0[2] = _epigraph_start(
-                objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits
-            )
-            passes = 2 if peak_objective else 1
-            for stage in range(passes):
-                if stage == 1:
-                    b4_1 = float(z[0] * b4_scale) if z_fix is None else float(fixed_b4 or 0.0)
-                    p = params(margin, _refined_grid(problem, b4_1, min(max(float(z[1]), t_lo), t_hi),
-                                                     key.time_grid, tref, rlim, key.rate_limits))  # fmt: skip
-                    tau0, rate0 = nlp.profile(z.tolist(), p)
-                    z[2] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim,
-                                           key.rate_limits)  # fmt: skip
-                began = time.perf_counter()
-                sol = nlp.solver(x0=z0 if stage == 0 else z.tolist(), p=p, lbx=lbx, ubx=ubx, ubg=0.0)
-                elapsed += time.perf_counter() - began
-                stats = nlp.solver.stats()
-                iterations += int(stats.get("iter_count", 0))
-                status_name = str(stats.get("return_status", "unknown"))
-                z = np.asarray(sol["x"], dtype=float).ravel()
-                if status_name not in _OK:
-                    break
-        solver_stats = SolverStats("ipopt", status_name, iterations, elapsed)
-        # IPOPT may relax bounds by ~1e-8: bring θ0_fin back into its window (b4 exactly when fixed).
-        b4 = float(z[0] * b4_scale) if fixed_b4 is None else float(fixed_b4)
-        theta0_final = min(max(float(z[1]), t_lo), t_hi)
-        if status_name in _LIMIT:
-            detail = f"IPOPT stopped: {status_name}"
-            return OptimiseOutcome(
-                PlanStatus.SOLVER_TIMEOUT, detail, b4, theta0_final, duration, None, solver_stats
-            )
-        if status_name not in _OK or not np.all(np.isfinite(z)):
-            status = PlanStatus.SOLVER_FAILED
-            if status_name == "Infeasible_Problem_Detected":
-                limited = limits.torque is not None or limits.joint_rate is not None
-                status = PlanStatus.LIMITS_INFEASIBLE if limited else PlanStatus.NO_SINGLE_STEP_SOLUTION
-            detail = f"IPOPT: {status_name}"
-            return OptimiseOutcome(status, detail, b4, theta0_final, duration, None, solver_stats)
-        cert = problem.certificate(b4, theta0_final)
-        if cert.satisfied:
-            final_duration = duration
-            if objective is Objective.MIN_TIME:
-                step = Trajectory((problem.segment(b4, theta0_final, duration),))
-                final_duration = step.shortest_duration(limits.torque, limits.joint_rate)
-            return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, solver_stats)
-        margin = 10.0 * margin + 1e-3
-        z0 = [
-            start_point[0] / b4_scale if z_fix is None else z_fix,
-            min(max(start_point[1], t_lo), t_hi),
-            0.0,
-        ]
-        _ = attempt
-    detail = f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])"
-    return OptimiseOutcome(PlanStatus.SOLVER_FAILED, detail, b4, theta0_final, duration, cert, solver_stats)
+    run = Run()
+    limited = limits.torque is not None or limits.joint_rate is not None
+    t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
+    if objective is Objective.MIN_TIME or not limited:
+        tau0, rate0 = nlp.profile(z0, params(settings.margin, uniform))
+        p0 = _epigraph_start(
+            Objective.MIN_TIME, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits
+        )
+        t_nlp = balanced_duration(duration, p0)
+    start_z = list(z0)
 
+    def epigraph(x0: list[float], p: list[float]) -> list[float]:
+        tau0, rate0 = nlp.profile(x0, p)
+        x0[2] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
+        return x0
 
-def _refined_grid(
-    problem: SingleStepProblem,
-    b4: float,
-    theta0_final: float,
-    n: int,
-    tref: tuple[float, float],
-    rlim: tuple[float, float],
-    rate_limits: bool,
-) -> np.ndarray[Any, np.dtype[np.float64]]:
-    """The refined grid of :func:`peak_grid` for the quartic step (b4, θ0_fin)."""
-    seg = problem.segment(b4, theta0_final, 1.0)
-    if not isinstance(seg, QuarticSegment):
-        return np.linspace(0.0, 1.0, n)
-    return peak_grid(seg, n, tref, rlim, rate_limits)
+    def b4_of(z: FloatArray) -> float:
+        # IPOPT may relax bounds by ~1e-8: b4 exactly when fixed
+        return float(z[0] * b4_scale) if fixed_b4 is None else float(fixed_b4)
+
+    def refine(z: FloatArray) -> Any:
+        # the refined grid of peak_grid for the quartic step at z
+        seg = problem.segment(b4_of(z), min(max(float(z[1]), t_lo), t_hi), 1.0)
+        if not isinstance(seg, QuarticSegment):
+            return np.linspace(0.0, 1.0, key.time_grid)
+        return peak_grid(seg, key.time_grid, tref, rlim, key.rate_limits)
+
+    def certified(z: FloatArray) -> bool:
+        return problem.certificate(b4_of(z), min(max(float(z[1]), t_lo), t_hi)).satisfied
+
+    z = solve_stages(
+        nlp.nlp, run, settings.deadline, margin=settings.margin, start=lambda _z: list(start_z),
+        params=lambda m, taus: params(m, uniform if taus is None else taus),
+        refine=refine if peak_objective else None, epigraph=epigraph, accept=certified,
+        bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},
+    )  # fmt: skip
+    b4 = b4_of(z)
+    theta0_final = min(max(float(z[1]), t_lo), t_hi)  # back into the window (IPOPT relaxes bounds)
+    status, detail = plan_status(run.status, limited=limited)
+    if status is PlanStatus.OK and not np.all(np.isfinite(z)):
+        status, detail = PlanStatus.SOLVER_FAILED, "IPOPT returned a non-finite point"
+    if status is not PlanStatus.OK:
+        return OptimiseOutcome(status, detail, b4, theta0_final, duration, None, run.stats)
+    cert = problem.certificate(b4, theta0_final)
+    if not cert.satisfied:
+        detail = f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])"
+        return OptimiseOutcome(PlanStatus.SOLVER_FAILED, detail, b4, theta0_final, duration, cert, run.stats)
+    final_duration = duration
+    if objective is Objective.MIN_TIME:
+        step = Trajectory((problem.segment(b4, theta0_final, duration),))
+        final_duration = step.shortest_duration(limits.torque, limits.joint_rate)
+    return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, run.stats)
 
 
 def peak_grid(
@@ -341,10 +289,13 @@ def _epigraph_start(
     rlim: tuple[float, float],
     rate_limits: bool,
 ) -> float:
-    """A feasible starting value of the epigraph variable P (see :class:`_Nlp`)."""
+    """A feasible starting value of the epigraph variable P (see :class:`_Nlp`), computed in numpy
+    floats (no overflow: an absurd ratio gives a huge but finite start)."""
     n = tau.shape[0] // 2
-    peak = max(float(np.max(np.abs(tau[:n]))) / tref[0], float(np.max(np.abs(tau[n:]))) / tref[1]) ** 2
-    if objective is Objective.MIN_TIME and rate_limits:
-        peak = max(peak, (float(np.max(np.abs(rate[:n]))) / rlim[0]) ** 4,
-                   (float(np.max(np.abs(rate[n:]))) / rlim[1]) ** 4)  # fmt: skip
-    return peak * 1.01 + 1e-9
+    with np.errstate(over="ignore"):
+        terms = [np.max(np.abs(tau[:n])) / tref[0], np.max(np.abs(tau[n:])) / tref[1]]
+        peak = np.max(np.square(terms))
+        if objective is Objective.MIN_TIME and rate_limits:
+            rates = [np.max(np.abs(rate[:n])) / rlim[0], np.max(np.abs(rate[n:])) / rlim[1]]
+            peak = max(peak, np.max(np.power(rates, 4)))
+    return float(min(peak * 1.01 + 1e-9, 1e300))

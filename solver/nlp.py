@@ -1,0 +1,356 @@
+"""The one CasADi/IPOPT driver: build-once cache, a lock per solver, the deadline, statistics and the
+mapping of IPOPT's return status onto :class:`~solver.result.PlanStatus`.
+
+Every NLP in the core (single steps of every family, the collocation refinement) is an :class:`Nlp`:
+built once per structure through :func:`cached` (never per request), solved under its lock, stopped
+by an iteration callback when the request's deadline (an absolute :func:`time.monotonic` instant)
+passes. IPOPT's own ``max_cpu_time`` and ``max_wall_time`` bound each solve as configured; the
+deadline caps it further to what remains of the request's time.
+
+Status mapping (:func:`plan_status`): converged → OK; a time limit or the deadline → SOLVER_TIMEOUT
+(only then); an infeasible problem → LIMITS_INFEASIBLE under limits, else the caller's "no solution";
+anything else (the iteration limit, a restoration failure, ...) → SOLVER_FAILED, with IPOPT's own
+status in the detail and the statistics.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable, Hashable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+import casadi as ca
+import numpy as np
+import numpy.typing as npt
+
+from solver.result import PlanStatus, SolverStats
+from solver.single_step import SingleStepProblem
+
+__all__ = [
+    "CONVERGED",
+    "DEADLINE_STOP",
+    "TIME_LIMITS",
+    "Nlp",
+    "Params",
+    "Run",
+    "Solve",
+    "balanced_duration",
+    "cached",
+    "expired",
+    "ipopt_options",
+    "plan_status",
+    "solve_stages",
+    "solver_builds",
+    "step_params",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: IPOPT return statuses that count as a solution.
+CONVERGED = frozenset({"Solve_Succeeded", "Solved_To_Acceptable_Level"})
+#: IPOPT return statuses that mean a time limit was reached.
+TIME_LIMITS = frozenset({"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"})
+#: Limits are enforced this much inside in the NLPs, so that the dense check after the solve passes.
+LIMIT_SAFETY = 1e-3
+#: The status IPOPT reports when the deadline callback stopped it.
+DEADLINE_STOP = "User_Requested_Stop"
+
+
+def ipopt_options(max_iter: int, max_cpu_time: float, tol: float, acceptable_tol: float) -> dict[str, Any]:
+    """IPOPT's options for every solve here: silent, bounded in iterations, CPU and wall time [s]."""
+    return {
+        "ipopt.print_level": 0,
+        "print_time": 0,
+        "ipopt.sb": "yes",
+        "ipopt.max_iter": max_iter,
+        "ipopt.max_cpu_time": max_cpu_time,
+        "ipopt.max_wall_time": max_cpu_time,
+        "ipopt.tol": tol,
+        "ipopt.acceptable_tol": acceptable_tol,
+        "ipopt.mu_strategy": "adaptive",
+    }
+
+
+def balanced_duration(duration: float, epigraph: float) -> float:
+    """The duration [s] at which to solve an NLP whose optimal path does not depend on the duration
+    (no limits, or ``min_time``; docs/method.md fact 5): T·2^k with k chosen so that the warm start's
+    squared peak ratio ``epigraph`` (P ∝ T⁻⁴) lands near 1, or T itself when P already lies in
+    [1e-6, 1e6] (well-scaled requests are solved exactly as posed). Powers of two keep the
+    arithmetic exact; this is what lets a 0.01 s manoeuvre, or a system of 1e7 kg links, converge."""
+    if not (math.isfinite(epigraph) and epigraph > 0.0) or 1e-6 <= epigraph <= 1e6:
+        return duration
+    return math.ldexp(duration, round(math.log(epigraph) / math.log(16.0)))
+
+
+def expired(deadline: float | None) -> bool:
+    """True when the absolute :func:`time.monotonic` instant ``deadline`` has passed."""
+    return deadline is not None and time.monotonic() >= deadline
+
+
+class _DeadlineCallback(ca.Callback):
+    """IPOPT's iteration callback: asks it to stop once ``deadline`` has passed."""
+
+    def __init__(self, name: str, n_x: int, n_g: int, n_p: int) -> None:
+        ca.Callback.__init__(self)
+        self._sizes = {"x": n_x, "lam_x": n_x, "g": n_g, "lam_g": n_g, "p": n_p, "lam_p": n_p, "f": 1}
+        self.deadline: float | None = None
+        self.construct(name, {})
+
+    def get_n_in(self) -> int:
+        return int(ca.nlpsol_n_out())
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return str(ca.nlpsol_out(i))
+
+    def get_name_out(self, i: int) -> str:
+        return "stop"
+
+    def get_sparsity_in(self, i: int) -> Any:
+        n = self._sizes.get(str(ca.nlpsol_out(i)), 0)
+        return ca.Sparsity.dense(n) if n else ca.Sparsity(0, 0)
+
+    def eval(self, arg: Any) -> list[int]:
+        return [1 if expired(self.deadline) else 0]
+
+
+class Params:
+    """Named NLP parameters (instead of positional slots): each name a scalar or a vector of a given
+    size, all in one CasADi symbol :attr:`sym`; :meth:`pack` builds the numeric vector by name."""
+
+    def __init__(self, name: str, sizes: Mapping[str, int]) -> None:
+        self.sizes = dict(sizes)
+        self.offsets: dict[str, int] = {}
+        total = 0
+        for key, size in self.sizes.items():
+            self.offsets[key] = total
+            total += size
+        self.sym = ca.SX.sym(name, total)
+
+    def __getitem__(self, name: str) -> Any:
+        """The symbol of ``name`` (a scalar for size 1, else a column of its size)."""
+        i, n = self.offsets[name], self.sizes[name]
+        return self.sym[i] if n == 1 else self.sym[i : i + n]
+
+    def pack(self, **values: Any) -> list[float]:
+        """The parameter vector: every name given once, scalars or sequences of the declared size."""
+        if set(values) != set(self.sizes):
+            raise ValueError(f"parameters {sorted(set(self.sizes) ^ set(values))} missing or unknown")
+        out: list[float] = []
+        for key, size in self.sizes.items():
+            v = values[key]
+            flat = [float(v)] if size == 1 and np.ndim(v) == 0 else [float(x) for x in np.ravel(v)]
+            if len(flat) != size:
+                raise ValueError(f"parameter {key} has {len(flat)} values, not {size}")
+            out += flat
+        return out
+
+
+def step_params(nodes: int) -> Params:
+    """The parameters of a single-step NLP (every family): the system's α0..α3, the step's boundary
+    values, the scale of the free coefficients, the duration the NLP sees, the bound on |x|, the
+    torque reference and limits, the rate limits, and ``nodes`` normalised instants τ."""
+    sizes = {"alpha": 4, "w_in": 1, "h": 1, "u_in": 1, "v_in": 1, "v_fin": 1, "u_fin_rest": 1, "sigma": 1,
+             "coef_scale": 1, "duration": 1, "x_upper": 1, "torque_ref": 2, "torque_limit": 2,
+             "rate_limit": 2, "taus": nodes}  # fmt: skip
+    return Params("p", sizes)
+
+
+def pack_step(
+    params: Params,
+    problem: SingleStepProblem,
+    coef_scale: float,
+    duration: float,
+    x_upper: float,
+    torque_ref: tuple[float, float],
+    rate_limit: tuple[float, float],
+    taus: Any,
+) -> list[float]:
+    """The :func:`step_params` vector of ``problem``: limits are enforced ``LIMIT_SAFETY`` inside
+    (``torque_ref`` is the torque limit when there is one, so that the dense check after the solve
+    passes)."""
+    k, safe = problem.k, 1.0 - LIMIT_SAFETY
+    return params.pack(
+        alpha=(k.alpha0, k.alpha1, k.alpha2, k.alpha3), w_in=problem.start.theta1, h=problem.h,
+        u_in=problem.u_in, v_in=problem.v_in, v_fin=problem.v_fin, u_fin_rest=problem.u_fin_rest,
+        sigma=float(problem.sigma), coef_scale=coef_scale, duration=duration, x_upper=x_upper,
+        torque_ref=torque_ref, torque_limit=(torque_ref[0] * safe, torque_ref[1] * safe),
+        rate_limit=(rate_limit[0] * safe, rate_limit[1] * safe), taus=taus,
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Solve:
+    """One IPOPT solve: the solution ``x``, the objective ``f``, IPOPT's status, iterations, time [s]."""
+
+    x: FloatArray
+    f: float
+    status: str
+    iterations: int
+    elapsed: float
+
+    @property
+    def converged(self) -> bool:
+        """True when IPOPT converged and the solution is finite."""
+        return self.status in CONVERGED and bool(np.all(np.isfinite(self.x)))
+
+
+class Nlp:
+    """One built IPOPT solver with its lock (one solve at a time) and its deadline callback.
+
+    ``problem`` is CasADi's ``{"x", "p", "f", "g"}``; ``options`` IPOPT's (:func:`ipopt_options`).
+    ``check_every`` iterations the deadline is looked at.
+    """
+
+    def __init__(
+        self, name: str, problem: Mapping[str, Any], options: Mapping[str, Any], check_every: int = 1
+    ) -> None:
+        self.lock = threading.Lock()
+        x, p, g = problem["x"], problem["p"], problem["g"]
+        self._callback = _DeadlineCallback(f"{name}_deadline", int(x.numel()), int(g.numel()), int(p.numel()))
+        opts = {**options, "iteration_callback": self._callback, "iteration_callback_step": check_every}
+        self.solver = ca.nlpsol(name, "ipopt", dict(problem), opts)
+        self.n_x = int(x.numel())
+        self.n_g = int(g.numel())
+
+    def solve(self, deadline: float | None = None, **args: Any) -> Solve:
+        """Solve from ``x0`` with parameters ``p`` and bounds ``lbx``, ``ubx``, ``lbg``, ``ubg`` (CasADi's
+        names); stops when ``deadline`` passes. Call with :attr:`lock` held when the solver is shared."""
+        if expired(deadline):
+            x0 = np.asarray(args.get("x0", np.zeros(self.n_x)), dtype=float).ravel()
+            return Solve(x0, np.nan, DEADLINE_STOP, 0, 0.0)
+        self._callback.deadline = deadline
+        began = time.perf_counter()
+        try:
+            sol = self.solver(**args)
+        finally:
+            self._callback.deadline = None
+        elapsed = time.perf_counter() - began
+        stats = self.solver.stats()
+        return Solve(
+            np.asarray(sol["x"], dtype=float).ravel(),
+            float(sol["f"]),
+            str(stats.get("return_status", "unknown")),
+            int(stats.get("iter_count", 0)),
+            elapsed,
+        )
+
+
+@dataclass
+class Run:
+    """The statistics of several solves for one request (what :class:`SolverStats` reports)."""
+
+    status: str = "not_run"
+    iterations: int = 0
+    elapsed: float = 0.0
+    solves: list[Solve] = field(default_factory=list)
+
+    def add(self, solve: Solve) -> Solve:
+        """Count ``solve`` in; returns it."""
+        self.status = solve.status
+        self.iterations += solve.iterations
+        self.elapsed += solve.elapsed
+        self.solves.append(solve)
+        return solve
+
+    @property
+    def stats(self) -> SolverStats:
+        """The statistics as a plan result carries them."""
+        return SolverStats("ipopt", self.status, self.iterations, self.elapsed)
+
+
+def solve_stages(
+    nlp: Nlp,
+    run: Run,
+    deadline: float | None,
+    *,
+    margin: float,
+    start: Callable[[FloatArray | None], list[float]],
+    params: Callable[[float, FloatArray | None], list[float]],
+    refine: Callable[[FloatArray], Any] | None,
+    epigraph: Callable[[list[float], list[float]], list[float]],
+    accept: Callable[[FloatArray], bool],
+    bounds: Mapping[str, Any],
+    locked: Callable[[FloatArray, list[float]], None] | None = None,
+    attempts: int = 2,
+) -> FloatArray:
+    """The solve of every single-step NLP: the margin retry around the peak-grid refinement.
+
+    Each attempt solves from ``start(previous optimum or None)`` with ``params(margin, None)`` (the
+    uniform nodes), then, when ``refine`` is given, again from that optimum with
+    ``params(margin, refine(optimum))`` (nodes moved onto its peaks); ``epigraph(x0, p)`` sets the
+    epigraph variable's start. ``locked(z, p)`` runs with the solver's lock still held. An attempt
+    that does not converge ends the loop; one whose optimum ``accept`` (the exact certificate) ends
+    it too; otherwise the margin grows tenfold (+1e-3) and the next attempt starts. Returns the last
+    optimum; ``run`` has the statistics and the last status.
+    """
+    z: FloatArray | None = None
+    for _attempt in range(attempts):
+        x0 = start(z)
+        p = params(margin, None)
+        converged = True
+        with nlp.lock:
+            for stage in range(2 if refine is not None else 1):
+                if stage == 1:
+                    assert refine is not None and z is not None
+                    p = params(margin, refine(z))
+                    x0 = z.tolist()
+                solve = run.add(nlp.solve(deadline, x0=epigraph(x0, p), p=p, **bounds))
+                z = solve.x
+                converged = solve.converged
+                if not converged:
+                    break
+            assert z is not None
+            if locked is not None:
+                locked(z, p)
+        if not converged or accept(z):
+            break
+        margin = 10.0 * margin + 1e-3
+    assert z is not None
+    return z
+
+
+def plan_status(
+    status: str, *, limited: bool, no_solution: PlanStatus = PlanStatus.NO_SINGLE_STEP_SOLUTION
+) -> tuple[PlanStatus, str]:
+    """The plan status and detail for IPOPT's return ``status`` (see the module docstring)."""
+    if status in CONVERGED:
+        return PlanStatus.OK, ""
+    if status in TIME_LIMITS:
+        return PlanStatus.SOLVER_TIMEOUT, f"IPOPT stopped at its time limit ({status})"
+    if status == DEADLINE_STOP:
+        return PlanStatus.SOLVER_TIMEOUT, "the request's deadline passed during the solve"
+    if status == "Infeasible_Problem_Detected":
+        return (PlanStatus.LIMITS_INFEASIBLE if limited else no_solution), f"IPOPT: {status}"
+    return PlanStatus.SOLVER_FAILED, f"IPOPT gave up: {status}"
+
+
+K = TypeVar("K", bound=Hashable)
+N = TypeVar("N")
+
+_cache: dict[Hashable, Any] = {}
+_cache_lock = threading.Lock()
+_builds: dict[str, int] = {}
+
+
+def cached(kind: str, key: K, build: Callable[[K], N]) -> N:
+    """The solver of ``kind`` for ``key``, built by ``build(key)`` on first use (once, even under
+    threads) and kept for the life of the process."""
+    with _cache_lock:
+        full = (kind, key)
+        nlp = _cache.get(full)
+        if nlp is None:
+            nlp = build(key)
+            _cache[full] = nlp
+            _builds[kind] = _builds.get(kind, 0) + 1
+        return nlp
+
+
+def solver_builds(kind: str | None = None) -> int:
+    """How many solvers of ``kind`` (all kinds when None) were built in this process."""
+    return sum(_builds.values()) if kind is None else _builds.get(kind, 0)
