@@ -25,6 +25,7 @@ from schemas import (
     FeasibilityResponse,
     MultiStepOut,
     PlanResponse,
+    RefinementOut,
     SegmentOut,
     SingleStepOut,
     SolverOut,
@@ -135,6 +136,14 @@ def _segments(trajectory: Trajectory) -> list[SegmentOut]:
     return out
 
 
+def _refinement(outcome: solver.Refinement | None) -> RefinementOut | None:
+    """The refinement's outcome (None when no refinement was asked)."""
+    if outcome is None:
+        return None
+    message = "converged: the plan is the refined one" if outcome.converged else outcome.reason
+    return RefinementOut.model_construct(converged=outcome.converged, message=message)
+
+
 def plan_response(result: solver.PlanResult) -> PlanResponse:
     """The 200 answer of a successful plan."""
     p = result.plan
@@ -167,9 +176,7 @@ def plan_response(result: solver.PlanResult) -> PlanResponse:
             iterations=int(stats.iterations),
             solve_time_ms=solve_ms,
         ),
-        # Filled from the solver result's refinement outcome once core's refine reports one (the
-        # attribute does not exist on this branch yet): RefinementOut(converged=..., message=...).
-        refinement=None,
+        refinement=_refinement(result.refinement),
     )
 
 

@@ -13,7 +13,7 @@ among the cycles is full sweeps (``max_sweep``) and one remainder; the remainder
 much the final approach turns the base, is chosen by a bounded scalar search on the objective. Step
 durations follow the objective as for the three-step manoeuvre: for ``min_time`` each step takes its own
 shortest time under the limits; for the torque objectives the steps share the given duration
-(:func:`~solver.three_step.step_durations`).
+(:meth:`solver.objectives.Criterion.split`).
 """
 
 from __future__ import annotations
@@ -33,11 +33,12 @@ from solver.certificate import Certificate
 from solver.cycle_bounds import CycleRange, cycle_capacity, least_cycles, orientation_targets
 from solver.kinematics import JointConfig
 from solver.model import System
+from solver.objectives import criterion
 from solver.problem import Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory, peak_of
 from solver.single_step import exact_cos_range
-from solver.three_step import StepStats, step_cost, step_durations
+from solver.three_step import StepStats
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -253,7 +254,8 @@ def plan_multi_step(
         if design is None:
             return math.inf
         stats = [_stats(s, cache, SEARCH_GRID) for s in design.steps]
-        return step_cost(stats, objective, step_durations(stats, objective, duration, limits), limits)
+        rule = criterion(objective)
+        return rule.step_cost(stats, rule.split(stats, duration, limits), limits)
 
     # Both orders of a cycle's sweeps (forward first or back first), each with its best remainder.
     best: tuple[float, float, bool] = (math.inf, 0.0, True)
@@ -271,7 +273,7 @@ def plan_multi_step(
     design = build(best[1], best[2])
     if design is None or abs(design.theta0_end - goal.theta0) > REACH_TOL * max(1.0, abs(goal.theta0)):
         return PlanResult(PlanStatus.SOLVER_FAILED, "the multi-cycle manoeuvre misses the goal", bounds)
-    durations = step_durations([_stats(s, cache) for s in design.steps], objective, duration, limits)
+    durations = criterion(objective).split([_stats(s, cache) for s in design.steps], duration, limits)
     return build_multi_step(design, start, goal, durations, samples, bounds)
 
 

@@ -8,28 +8,30 @@ when no single smooth step exists but the request is within the tight bounds.
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
 from solver.cycle_bounds import Attitude, CycleRange, check_max_sweep, window_target
 from solver.cycles import plan_multi_step, plan_orientation, refine_intervals, refined_multi_step
 from solver.errors import InputError
-from solver.families import FamilyShape, FamilyStart, build_family_plan, optimise_family
+from solver.families import FamilyShape, PaperFamily, build_family_plan, optimise_family
 from solver.feasibility import SingleStepRange, single_step_range
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
+from solver.nlp import expired
 from solver.optimise import optimise_single_step
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.refine import RefineSettings, build_refined_plan
 from solver.refine import refine as refine_trajectory
-from solver.result import Method, PlanResult, PlanStatus
+from solver.result import Method, PlanResult, PlanStatus, Refinement
 from solver.segments import Trajectory
-from solver.single_step import SingleStepProblem, check_duration, check_finite, check_samples
+from solver.single_step import SingleStepProblem
 from solver.three_step import plan_three_step_optimised
+from solver.validation import check_request
 
-__all__ = ["PlanningProblem", "plan"]
+__all__ = ["PlanningProblem", "plan", "plan_single_step", "plan_three_step"]
 
 
 @dataclass(frozen=True)
@@ -39,6 +41,10 @@ class PlanningProblem:
     ``u_degree`` (4..8) and ``w_extra`` (0..4) choose a richer polynomial family for the single step
     (4, 0 is the paper's); ``refine`` (``min_torque_squared`` only) polishes the polynomial plan by
     direct collocation of the free-floating dynamics (:mod:`solver.refine`).
+
+    ``refine_settings`` sets the collocation's mesh and certificate tolerances (default: the solver
+    settings' iteration and time limits). A refinement that fails leaves the polynomial plan, with
+    ``PlanResult.refinement`` saying why.
 
     ``goal_attitude`` None asks for the goal's θ0 exactly; an :class:`AttitudeWindow` leaves θ0_fin free
     within it (the goal's θ0 is then ignored). ``b4`` is needed by, and only used with,
@@ -65,6 +71,7 @@ class PlanningProblem:
     u_degree: int = 4
     w_extra: int = 0
     refine: bool = False
+    refine_settings: RefineSettings | None = None
     allow_cycles: bool = True
     max_sweep: float = math.pi
     attitude: Attitude = Attitude.ANGLE
@@ -75,32 +82,9 @@ class PlanningProblem:
         return FamilyShape(self.u_degree, self.w_extra)
 
     def validate(self) -> None:
-        """Raise :class:`InputError` for requests that make no sense, before anything is solved."""
-        if not isinstance(self.system, System):
-            raise InputError("system", self.system, "must be a System")
-        if not isinstance(self.objective, Objective):
-            raise InputError("objective", self.objective, f"must be one of {[o.value for o in Objective]}")
-        if not isinstance(self.method, Method):
-            raise InputError("method", self.method, f"must be one of {[m.value for m in Method]}")
-        check_duration(self.duration)
-        check_samples(self.samples)
-        if self.objective is Objective.FIXED_B4:
-            if self.b4 is None:
-                raise InputError("b4", None, "objective fixed_b4 needs a value for b4")
-            check_finite("b4", self.b4)
-        elif self.b4 is not None:
-            raise InputError("b4", self.b4, "b4 is only used with objective fixed_b4; leave it empty")
-        if self.objective is Objective.MIN_TIME and self.limits.torque is None:
-            raise InputError("limits.torque", None, "objective min_time needs torque limits")
-        shape = self.shape
-        if self.objective is Objective.FIXED_B4 and not shape.is_paper:
-            raise InputError(
-                "u_degree", self.u_degree, "objective fixed_b4 uses the paper's family: u_degree 4, w_extra 0"
-            )
-        if not isinstance(self.refine, bool):
-            raise InputError("refine", self.refine, "must be true or false")
-        if self.refine and self.objective is not Objective.MIN_TORQUE_SQUARED:
-            raise InputError("refine", self.refine, "refine needs objective min_torque_squared")
+        """Raise :class:`InputError` for requests that make no sense, before anything is solved
+        (:func:`solver.validation.check_request`)."""
+        check_request(self)
         check_max_sweep(self.max_sweep)
         if not isinstance(self.allow_cycles, bool):
             raise InputError("allow_cycles", self.allow_cycles, "must be true or false")
@@ -112,12 +96,13 @@ class PlanningProblem:
             raise InputError("method", self.method.value, "multi_step cannot use objective fixed_b4")
 
     def solve(self) -> PlanResult:
-        """Plan the request; see the module docstring for the flow."""
+        """Plan the request; see the module docstring for the flow. The deadline of the settings is
+        checked between stages (and stops every solve): when it passes the answer is SOLVER_TIMEOUT."""
         self.validate()
         start, goal = resolve_endpoints(self.system, self.start, self.goal)
         if self.attitude is Attitude.ORIENTATION:
             rng = CycleRange.for_start(start, self.max_sweep)
-            plain = dataclasses.replace(self, start=start, attitude=Attitude.ANGLE)
+            plain = replace(self, start=start, attitude=Attitude.ANGLE)
             return plan_orientation(self.system, start, goal, rng, self.method, plain.solve_for)
         bounds = base_rotation_bounds(self.system, start, goal)
         refusal = self._prefilter(start, goal, bounds)
@@ -126,15 +111,20 @@ class PlanningProblem:
         )
         if refusal is not None and not cycles:
             return refusal
-        if cycles and self.objective is not Objective.FIXED_B4:
-            result = self._check_limits(self._multi_step(start, goal, bounds))
-        elif refusal is not None:
+        if refusal is not None and self.objective is Objective.FIXED_B4:
             note = "; cycles would reach it, but objective fixed_b4 plans the paper's single step only"
-            return dataclasses.replace(refusal, message=refusal.message + note)
+            return replace(refusal, message=refusal.message + note)
+        deadline = self.settings.deadline
+        if expired(deadline):
+            return _timeout(bounds)
+        if cycles:
+            result = self._check_limits(self._multi_step(start, goal, bounds))
         else:
             result = self._polynomial(start, goal, bounds)
         if not self.refine or not result.success or result.plan is None:
             return result
+        if expired(deadline):
+            return _timeout(bounds)
         refined = refine_trajectory(
             self.system,
             start,
@@ -143,22 +133,33 @@ class PlanningProblem:
             duration=self.duration,
             limits=self.limits,
             window=self.goal_attitude,
-            settings=RefineSettings(
+            settings=self.refine_settings
+            if self.refine_settings is not None
+            else RefineSettings(
                 intervals=refine_intervals(len(result.plan.trajectory.segments)),
                 max_iter=self.settings.max_iter,
                 max_cpu_time=self.settings.max_cpu_time,
             ),
+            deadline=deadline,
         )
-        plan = build_refined_plan(refined, start, goal, self.samples, bounds, method=result.plan.method)
+        if refined.status is PlanStatus.SOLVER_TIMEOUT and expired(deadline):
+            return _timeout(bounds)
+        plan = self._check_limits(
+            build_refined_plan(refined, start, goal, self.samples, bounds, method=result.plan.method)
+        )
         if result.plan.method is Method.MULTI_STEP:
             plan = refined_multi_step(plan, result.plan)
-        return self._check_limits(plan)
+        if plan.success:
+            return replace(plan, refinement=Refinement(True, "", refined.stats))
+        # the refinement gave nothing that may be flown: keep the polynomial plan, and say so
+        reason = plan.message if refined.success else f"{refined.status.value}: {refined.detail}"
+        return replace(result, refinement=Refinement(False, reason, refined.stats))
 
     def solve_for(self, theta0_final: float, method: Method) -> PlanResult:
         """This request with the goal's θ0 replaced by ``theta0_final`` [rad] and ``method``."""
         start, goal = resolve_endpoints(self.system, self.start, self.goal)
         goal = JointConfig(theta0_final, goal.theta1, goal.theta2)
-        return dataclasses.replace(self, start=start, goal=goal, method=method).solve()
+        return replace(self, start=start, goal=goal, method=method).solve()
 
     def _multi_step(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
         """The multi-cycle manoeuvre; with a θ0_fin window, to the window's point nearest the reach."""
@@ -186,16 +187,10 @@ class PlanningProblem:
                 return single
             if single.status is PlanStatus.SOLVER_TIMEOUT:
                 return single
+            if expired(self.settings.deadline):
+                return _timeout(bounds)
         three = plan_three_step_optimised(
-            self.system,
-            start,
-            goal,
-            bounds,
-            window=self.goal_attitude,
-            objective=self.objective,
-            limits=self.limits,
-            duration=self.duration,
-            samples=self.samples,
+            self.system, start, goal, bounds, samples=self.samples, **self._common()
         )
         return self._check_limits(three)
 
@@ -236,7 +231,7 @@ class PlanningProblem:
         if self.goal_attitude is None and not (problem.singular_start or problem.singular_end):
             # θ0_fin fixed: the feasibility map is the b4 interval, computed exactly (tangency roots);
             # its midpoint is its Chebyshev centre. The LP serves the window case and the refusals.
-            exact = problem.exact_b4_interval(goal.theta0)
+            exact = PaperFamily().b4_interval(problem, goal.theta0)
         if exact is not None and math.isfinite(exact.lo) and math.isfinite(exact.hi):
             centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
             feas = SingleStepRange(True, PlanStatus.OK, "", None, exact, centre)
@@ -257,15 +252,21 @@ class PlanningProblem:
             return self._check_limits(result)
         outcome = optimise_single_step(
             problem,
-            objective=self.objective,
-            window=self.goal_attitude,
             theta_range=feas.theta0_final_range,
             start_point=feas.centre,
-            limits=self.limits,
-            duration=self.duration,
             fixed_b4=self.b4,
             settings=self.settings,
+            **self._common(),
         )
+        if not self.shape.is_paper and outcome.status is not PlanStatus.SOLVER_TIMEOUT:
+            # A richer family, warm-started from the paper family's optimum, or from the LP centre when
+            # the paper family has none (e.g. under limits only the richer family meets).
+            b4_warm, theta_warm = (
+                (outcome.b4, outcome.theta0_final) if outcome.status is PlanStatus.OK else feas.centre
+            )
+            warm = PaperFamily().start(problem, b4_warm, theta_warm)
+            family = optimise_family(problem, self.shape, warm=warm, settings=self.settings, **self._common())
+            return self._check_limits(build_family_plan(problem, family, self.samples, bounds))
         if outcome.status is not PlanStatus.OK:
             return PlanResult(
                 outcome.status,
@@ -274,23 +275,20 @@ class PlanningProblem:
                 certificate=outcome.certificate,
                 solver=outcome.stats,
             )
-        if not self.shape.is_paper:  # a richer family, warm-started from the paper family's optimum
-            family = optimise_family(
-                problem,
-                self.shape,
-                objective=self.objective,
-                warm=FamilyStart.from_b4(problem, outcome.b4, outcome.theta0_final),
-                limits=self.limits,
-                duration=self.duration,
-                window=self.goal_attitude,
-                settings=self.settings,
-            )
-            return self._check_limits(build_family_plan(problem, family, self.samples, bounds))
         result = problem.build(outcome.b4, outcome.theta0_final, outcome.duration, self.samples, bounds)
         result = PlanResult(
             result.status, result.message, bounds, result.plan, result.certificate, outcome.stats
         )
         return self._check_limits(result)
+
+    def _common(self) -> dict[str, Any]:
+        """The arguments every stage takes from the request: objective, goal window, limits, duration."""
+        return {
+            "objective": self.objective,
+            "window": self.goal_attitude,
+            "limits": self.limits,
+            "duration": self.duration,
+        }
 
     def _check_limits(self, result: PlanResult) -> PlanResult:
         """Turn a plan that breaks the given limits into :attr:`PlanStatus.LIMITS_INFEASIBLE`."""
@@ -326,6 +324,11 @@ class PlanningProblem:
         return "; ".join(out)
 
 
+def _timeout(bounds: BaseRotationBounds) -> PlanResult:
+    status = PlanStatus.SOLVER_TIMEOUT
+    return PlanResult(status, f"{status.message}: the request's deadline passed", bounds)
+
+
 def plan(
     start: Configuration,
     goal: Configuration,
@@ -342,6 +345,7 @@ def plan(
     u_degree: int = 4,
     w_extra: int = 0,
     refine: bool = False,
+    refine_settings: RefineSettings | None = None,
     allow_cycles: bool = True,
     max_sweep: float = math.pi,
     attitude: Attitude = Attitude.ANGLE,
@@ -366,7 +370,32 @@ def plan(
         u_degree=u_degree,
         w_extra=w_extra,
         refine=refine,
+        refine_settings=refine_settings,
         allow_cycles=allow_cycles,
         max_sweep=max_sweep,
         attitude=attitude,
     ).solve()
+
+
+def plan_single_step(
+    system: System,
+    start: Configuration,
+    goal: Configuration,
+    *,
+    b4: float,
+    duration: float = 10.0,
+    samples: int = 201,
+) -> PlanResult:
+    """The paper's mode: one smooth step with the given ``b4`` to the goal's θ0, i.e. :func:`plan` with
+    ``objective=fixed_b4`` and ``method=single_step`` (refusals as there)."""
+    return plan(start, goal, system=system, duration=duration, objective=Objective.FIXED_B4, b4=b4,
+                method=Method.SINGLE_STEP, samples=samples)  # fmt: skip
+
+
+def plan_three_step(
+    system: System, start: Configuration, goal: Configuration, *, duration: float = 10.0, samples: int = 201
+) -> PlanResult:
+    """The three-step manoeuvre to the goal's θ0 with the time split of the least peak torque, i.e.
+    :func:`plan` with ``method=three_step`` (and ``min_peak_torque``)."""
+    return plan(start, goal, system=system, duration=duration, objective=Objective.MIN_PEAK_TORQUE,
+                method=Method.THREE_STEP, samples=samples)  # fmt: skip

@@ -1,4 +1,4 @@
-"""The three-step manoeuvre (paper section 3, generalised by method.md fact 4).
+"""The three-step manoeuvre (paper section 3, generalised by docs/method.md fact 4).
 
 (i) q2: q2_in → q2* with θ1 held, (ii) θ1: θ1_in → θ1_fin with q2 ≡ q2*, (iii) q2: q2* → q2_fin with
 θ1 held. The base turns by Δθ02 (fact 3, path independent) plus f1(cos q2*)·Δθ1, so choosing
@@ -16,24 +16,22 @@ import numpy as np
 from scipy.integrate import simpson
 from scipy.optimize import minimize_scalar
 
-from solver.bounds import BaseRotationBounds, base_rotation_bounds
+from solver.bounds import BaseRotationBounds
 from solver.certificate import Certificate
-from solver.kinematics import Configuration, JointConfig, resolve_endpoints
+from solver.kinematics import JointConfig
 from solver.model import System
+from solver.objectives import criterion, split_durations
 from solver.problem import AttitudeWindow, Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory, peak_of
-from solver.single_step import ROTATION_TOL, check_duration, check_samples, exact_cos_range
+from solver.single_step import ROTATION_TOL, exact_cos_range
 
 __all__ = [
     "ThreeStepManoeuvre",
     "best_three_step",
-    "plan_three_step",
     "plan_three_step_optimised",
     "q2_star_candidates",
     "split_durations",
-    "step_cost",
-    "step_durations",
 ]
 
 #: Steps whose q2 or θ1 change is below this [rad] are left out.
@@ -94,12 +92,13 @@ class ThreeStepManoeuvre:
         self.stats = tuple(_unit_stats(seg) for seg in self.unit_steps)
 
     def durations(self, objective: Objective, total: float, limits: Limits) -> list[float]:
-        """Step durations for ``objective`` (:func:`step_durations`)."""
-        return step_durations(self.stats, objective, total, limits)
+        """Step durations for ``objective`` (:meth:`solver.objectives.Criterion.split`): for torque
+        objectives they sum to ``total``; for ``min_time`` each step takes its own shortest time."""
+        return criterion(objective).split(self.stats, total, limits)
 
     def cost(self, objective: Objective, durations: Sequence[float], limits: Limits) -> float:
-        """The objective's value for the given step durations (:func:`step_cost`)."""
-        return step_cost(self.stats, objective, durations, limits)
+        """The objective's value for the given step durations."""
+        return criterion(objective).step_cost(self.stats, durations, limits)
 
     def trajectory(self, durations: Sequence[float]) -> Trajectory:
         """The steps with the given durations [s]."""
@@ -117,61 +116,10 @@ class ThreeStepManoeuvre:
         return Certificate(lo, hi, w_lo, w_hi, True, True, 1.0 - max(abs(lo), abs(hi)))
 
 
-def step_durations(
-    stats: Sequence[StepStats], objective: Objective, total: float, limits: Limits
-) -> list[float]:
-    """Durations [s] of steps with unit-duration ``stats`` for ``objective``: for torque objectives they
-    sum to ``total`` (peak: T_i ∝ √P_i, relative to the torque limits when given; ∫τ²: T_i ∝ E_i^¼); for
-    ``min_time`` each step takes its own shortest time under the limits."""
-    if objective is Objective.MIN_TIME:
-        assert limits.torque is not None
-        out = []
-        for st in stats:
-            t = max(math.sqrt(st.tau[j] / limits.torque[j]) for j in range(2))
-            if limits.joint_rate is not None:
-                t = max(t, *(st.rate[j] / limits.joint_rate[j] for j in range(2)))
-            out.append(t)
-        if sum(out) <= 0.0:
-            return [total / len(out)] * len(out)
-        return [max(t, 1e-9 * total) for t in out]
-    if objective is Objective.MIN_TORQUE_SQUARED:
-        return split_durations([st.energy**0.5 for st in stats], total)
-    ref = limits.torque if limits.torque is not None else (1.0, 1.0)
-    return split_durations([max(st.tau[0] / ref[0], st.tau[1] / ref[1]) for st in stats], total)
-
-
-def step_cost(
-    stats: Sequence[StepStats], objective: Objective, durations: Sequence[float], limits: Limits
-) -> float:
-    """The objective's value for steps with unit-duration ``stats`` and the given durations [s]:
-    the total time, Σ E_i/T_i³, or the largest P_i/T_i²."""
-    if objective is Objective.MIN_TIME:
-        return float(sum(durations))
-    if objective is Objective.MIN_TORQUE_SQUARED:
-        return float(sum(st.energy / d**3 for st, d in zip(stats, durations, strict=True) if d > 0))
-    ref = limits.torque if limits.torque is not None else (1.0, 1.0)
-    return float(
-        max(max(st.tau[0] / ref[0], st.tau[1] / ref[1]) / d**2
-            for st, d in zip(stats, durations, strict=True) if d > 0)
-    )  # fmt: skip
-
-
 def _unit_stats(seg: Segment) -> StepStats:
     m = seg.evaluate(np.linspace(0.0, 1.0, PEAK_GRID))
     energy = float(simpson(m.tau1**2 + m.tau2**2, x=m.t))
     return StepStats((peak_of(m.tau1), peak_of(m.tau2)), (peak_of(m.d_q1), peak_of(m.d_q2)), energy)
-
-
-def split_durations(weights: Sequence[float], total: float) -> list[float]:
-    """Durations summing to ``total`` with T_i ∝ √weight_i (equal shares if every weight is 0).
-
-    With weight = the step's unit-duration peak, this minimises the largest peak (peaks scale as 1/T²);
-    with weight = √(unit-duration ∫τ²), it minimises Σ E_i / T_i³."""
-    roots = [math.sqrt(max(p, 0.0)) for p in weights]
-    s = sum(roots)
-    if s <= 0.0:
-        return [total / len(roots)] * len(roots)
-    return [total * r / s for r in roots]
 
 
 def _with_duration(seg: Segment, duration: float) -> Segment:
@@ -202,27 +150,6 @@ def best_three_step(
             best = (value, man, durations)
     assert best is not None
     return best[1], best[2], best[0]
-
-
-def plan_three_step(
-    system: System,
-    start: Configuration,
-    goal: Configuration,
-    *,
-    duration: float = 10.0,
-    samples: int = 201,
-) -> PlanResult:
-    """Plan the three-step manoeuvre that reaches the goal's θ0 exactly, with the time split that makes
-    the peak joint torque smallest. Refuses a Δθ0 outside the tight bounds."""
-    duration = check_duration(duration)
-    samples = check_samples(samples)
-    s, g = resolve_endpoints(system, start, goal)
-    bounds = base_rotation_bounds(system, s, g)
-    check = bounds.check(g.theta0 - s.theta0)
-    if not check.within:
-        return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds)
-    man, durations, _ = best_three_step(system, s, g, bounds, duration)
-    return build_three_step(man, durations, samples, bounds)
 
 
 def plan_three_step_optimised(
