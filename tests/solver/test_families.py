@@ -490,8 +490,10 @@ def test_refusals_and_statuses() -> None:
     goal = solver.JointConfig(0.5 * (bounds.tight.lo + bounds.tight.hi), goal.theta1, goal.theta2)
     result = solver.plan(singular_start, goal, u_degree=5, w_extra=1, method=solver.Method.SINGLE_STEP)
     assert result.status is PlanStatus.SINGULAR_ENDPOINT and result.plan is None
-    # outside the bounds: refused before any solve
-    result = solver.plan(CASES["A"][0], solver.JointConfig(r(170), r(-60), r(30)), u_degree=6, w_extra=2)
+    # outside the bounds (cycles not allowed): refused before any solve
+    result = solver.plan(
+        CASES["A"][0], solver.JointConfig(r(170), r(-60), r(30)), u_degree=6, w_extra=2, allow_cycles=False
+    )
     assert result.status is PlanStatus.OUTSIDE_BOUNDS and result.solver.status == "not_run"
     # limits no family member meets
     result = _plan("A", FamilyShape(6, 2), limits=Limits(torque=(0.05, 0.05)))
