@@ -39,8 +39,9 @@ B4_LIMIT = 1e9
 #: The physically meaningful torque limits [N m]: micro-newton-metres to mega-newton-metres. Beyond
 #: them, min_time durations leave floating point (1e-160 N m overflowed before this range).
 TORQUE_RANGE_NM = (1e-6, 1e6)
-#: The meaningful joint rate limits [deg/s].
-JOINT_RATE_RANGE_DEG_S = (1e-6, 1e5)
+#: The meaningful joint rate limits [deg/s]: within the solver's [1e-6, 1e3] rad/s (solver.problem
+#: RATE_RANGE), so that a schema-valid limit is never refused by the solver (1e-6 deg/s was).
+JOINT_RATE_RANGE_DEG_S = (6e-5, 5.7e4)
 
 Torque = Annotated[float, Strict(), Field(ge=TORQUE_RANGE_NM[0], le=TORQUE_RANGE_NM[1], allow_inf_nan=False)]
 Rate = Annotated[
