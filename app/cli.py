@@ -418,6 +418,9 @@ def build_parser() -> argparse.ArgumentParser:
     example.add_argument("--out", type=Path, metavar="FILE", help="write the full answer (JSON)")
     add_figure_options(example)
     example.set_defaults(func=cmd_example)
+    from atlas.cli import add_atlas_parser  # ffplan atlas: its own package (Dask, Parquet)
+
+    add_atlas_parser(sub)
     return parser
 
 
