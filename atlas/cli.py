@@ -81,7 +81,7 @@ def summary_text(summary: AtlasSummary) -> str:
     rows = [
         ("cases", f"{summary.cases} in {summary.chunks} chunks"),
         ("chunks", f"{summary.chunks_run} run, {summary.chunks_skipped} already written (skipped)"),
-        (f"{summary.outcome_column}s", outcomes),
+        ("statuses" if summary.outcome_column == "status" else "verdicts", outcomes),
         ("wall time", f"{summary.wall_time:.2f} s"),
         ("rate", f"{summary.cases_per_second:.1f} cases/s ({summary.cases_run} cases computed)"),
         ("dataset", str(summary.out)),

@@ -25,7 +25,15 @@ from app.version import VERSION
 from atlas.cases import Cases, build_cases, cases_for
 from atlas.compute import chunk_table, outcome_column, schema_for
 from atlas.spec import AtlasSpec, AtlasSpecError
-from atlas.store import chunk_path, existing_chunks, prepare, spec_digest, write_chunk
+from atlas.store import (
+    chunk_path,
+    existing_chunks,
+    metadata_for,
+    prepare,
+    remove_temporaries,
+    spec_digest,
+    write_chunk,
+)
 
 __all__ = [
     "DEFAULT_MAX_CASES",
@@ -104,8 +112,6 @@ def run_chunk(spec_json: str, index: int, out: str, version: str) -> ChunkResult
     path = chunk_path(Path(out), index)
     computed = not path.exists()
     if computed:
-        from atlas.store import metadata_for
-
         table = chunk_table(cases, cases.chunk_range(index))
         table = table.replace_schema_metadata(metadata_for(spec_json, version))
         write_chunk(Path(out), index, table)
@@ -217,6 +223,7 @@ def _run(
     except BaseException:
         client.cancel(list(live))
         raise
+    remove_temporaries(out)  # every chunk is written: what is left is from writes that were lost
     return AtlasSummary(
         out=out,
         cases=cases.count,

@@ -32,6 +32,7 @@ __all__ = [
     "metadata_for",
     "prepare",
     "read_manifest",
+    "remove_temporaries",
     "spec_digest",
     "write_chunk",
 ]
@@ -108,9 +109,7 @@ def prepare(out: Path, spec_json: str, version: str, schema: pa.Schema, cases: i
             )
     elif any(not e.name.startswith(".") for e in os.scandir(out)):
         raise AtlasSpecError(f"--out {out}: is not empty and holds no atlas; choose an empty directory")
-    for entry in os.scandir(out):
-        if entry.name.startswith(".") and entry.name.endswith(".tmp"):
-            os.unlink(entry.path)
+    remove_temporaries(out)
     pq.write_metadata(schema.with_metadata(metadata_for(spec_json, version)), out / "_common_metadata")
     manifest = {
         "format": 1,
@@ -121,6 +120,13 @@ def prepare(out: Path, spec_json: str, version: str, schema: pa.Schema, cases: i
         "chunks": chunks,
     }
     _atomic_write_text(out / MANIFEST, json.dumps(manifest, indent=2) + "\n")
+
+
+def remove_temporaries(out: Path) -> None:
+    """Remove the temporary files of writes that never finished (a worker killed mid-write)."""
+    for entry in os.scandir(out):
+        if entry.name.startswith(".") and entry.name.endswith(".tmp"):
+            Path(entry.path).unlink(missing_ok=True)
 
 
 def write_chunk(out: Path, index: int, table: pa.Table) -> Path:

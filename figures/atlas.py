@@ -18,7 +18,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from figures.render import DPI, FIGURE_LOCK
-from solver import System
+from solver import System, forward_kinematics
 
 __all__ = ["AGGREGATES", "AtlasFigureError", "atlas_figure", "default_quantity", "start_grid"]
 
@@ -35,7 +35,7 @@ _SIZE = (7.2, 6.0)
 
 
 class AtlasFigureError(ValueError):
-    """The atlas cannot be drawn as asked (an unknown or non-numeric column, no start grid)."""
+    """The atlas cannot be drawn as asked (an unknown or non-numeric column)."""
 
 
 def default_quantity(columns: list[str]) -> str:
@@ -63,18 +63,24 @@ def _aggregate(keys: FloatArray, values: FloatArray, how: Aggregate) -> tuple[Fl
     return unique, out
 
 
-def start_grid(frame: Any) -> tuple[str, str, FloatArray]:
+def start_grid(frame: Any, system: System) -> tuple[str, str, FloatArray]:
     """The start-point coordinates of an atlas frame: the axis labels and an (N, 2) array.
 
-    End-effector starts give (x, y) [m]; joint starts give (θ1, θ2) [deg]."""
+    Joint-form starts only give (θ1, θ2) [deg]; otherwise the end effector (x, y) [m], computed by
+    :func:`solver.forward_kinematics` for the joint-form rows of a mixed list."""
     x = np.asarray(frame["start_x_m"], dtype=float)
-    if np.isfinite(x).all():
-        return "x_E [m]", "y_E [m]", np.column_stack((x, np.asarray(frame["start_y_m"], dtype=float)))
+    y = np.asarray(frame["start_y_m"], dtype=float)
+    joint = ~np.isfinite(x)
     t1 = np.asarray(frame["start_theta1_deg"], dtype=float)
-    if np.isfinite(t1).all():
-        t2 = np.asarray(frame["start_theta2_deg"], dtype=float)
+    t2 = np.asarray(frame["start_theta2_deg"], dtype=float)
+    if joint.all():
         return "θ1 [deg]", "θ2 [deg]", np.column_stack((t1, t2))
-    raise AtlasFigureError("the starts mix joint and end-effector forms: there is no start grid to draw")
+    if joint.any():
+        t0 = np.radians(np.asarray(frame["start_theta0_deg"], dtype=float)[joint])
+        fx, fy = forward_kinematics(system, t0, np.radians(t1[joint]), np.radians(t2[joint]))
+        x, y = x.copy(), y.copy()
+        x[joint], y[joint] = fx, fy
+    return "x_E [m]", "y_E [m]", np.column_stack((x, y))
 
 
 def _edges(centres: FloatArray) -> FloatArray:
@@ -101,7 +107,7 @@ def atlas_figure(
     if frame[quantity].dtype.kind not in "fiub":
         raise AtlasFigureError(f"quantity {quantity!r} is not numeric")
     how: Aggregate = agg or _DEFAULT_AGG.get(quantity, "mean")
-    xlabel, ylabel, keys = start_grid(frame)
+    xlabel, ylabel, keys = start_grid(frame, system)
     points, values = _aggregate(keys, np.asarray(frame[quantity], dtype=float), how)
     xs, ys = np.unique(points[:, 0]), np.unique(points[:, 1])
     grid = np.full((ys.size, xs.size), math.nan)
