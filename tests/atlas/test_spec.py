@@ -106,3 +106,12 @@ def test_an_output_that_is_not_an_atlas_is_refused(tmp_path: Path) -> None:
 def test_invalid_json_is_reported() -> None:
     with pytest.raises(AtlasSpecError, match=r"spec\.json: not valid JSON"):
         parse_spec("{", "spec.json")
+
+
+def test_the_readme_example_spec_is_valid() -> None:
+    text = (Path(__file__).resolve().parents[2] / "docs" / "atlas-example.json").read_text()
+    cases = build_cases(parse_spec(text))
+    k = solver.System.table1().coefficients
+    axis = np.linspace(-1.9, 1.9, 20)
+    inside = sum(1 for x in axis for y in axis if k.r_min <= math.hypot(x, y) <= k.r_max)
+    assert cases.shape == (inside, 1, 1)
