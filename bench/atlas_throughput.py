@@ -38,19 +38,22 @@ def rss_mb() -> float:
     return pages * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
+def disc_to_one_goal(n: int) -> dict[str, Any]:
+    """Start and goal sets: an n × n grid over the workspace disc (points outside dropped) to one goal."""
+    square = {"lo": -1.85, "hi": 1.85, "n": n}
+    start = {"kind": "end_effector_grid", "x_m": square, "y_m": square, "elbow": "positive"}
+    return {
+        "start": start | {"skip_outside": True},
+        "goal": {"kind": "joint_grid", "theta1_deg": -60.0, "theta2_deg": 30.0},
+    }
+
+
 def feasibility_spec(cases: int, chunk_size: int) -> AtlasSpec:
     """About ``cases`` feasibility cases (the grid is rounded up; the report gives the exact count)."""
     per_start = 10
     n = max(2, math.ceil(math.sqrt(cases / per_start / 0.78)))  # the disc keeps ~78% of the square
     body = {
-        "start": {
-            "kind": "end_effector_grid",
-            "x_m": {"lo": -1.85, "hi": 1.85, "n": n},
-            "y_m": {"lo": -1.85, "hi": 1.85, "n": n},
-            "elbow": "positive",
-            "skip_outside": True,
-        },
-        "goal": {"kind": "joint_grid", "theta1_deg": -60.0, "theta2_deg": 30.0},
+        **disc_to_one_goal(n),
         "attitude": {"kind": "delta", "delta_theta0_deg": {"lo": -100.0, "hi": 80.0, "n": per_start}},
         "chunk_size": chunk_size,
     }
@@ -61,14 +64,7 @@ def plan_spec(cases: int, chunk_size: int) -> AtlasSpec:
     """About ``cases`` plan cases (min_peak_torque, 10 s) with a ±20° window on the final attitude."""
     n = max(2, math.ceil(math.sqrt(cases / 0.78)))
     body = {
-        "start": {
-            "kind": "end_effector_grid",
-            "x_m": {"lo": -1.85, "hi": 1.85, "n": n},
-            "y_m": {"lo": -1.85, "hi": 1.85, "n": n},
-            "elbow": "positive",
-            "skip_outside": True,
-        },
-        "goal": {"kind": "joint_grid", "theta1_deg": -60.0, "theta2_deg": 30.0},
+        **disc_to_one_goal(n),
         "attitude": {"kind": "window", "delta_theta0_window_deg": [-20.0, 20.0]},
         "compute": {"kind": "plan", "objective": "min_peak_torque", "duration_s": 10.0},
         "chunk_size": chunk_size,
