@@ -52,12 +52,15 @@ DEFAULT_MAX_CASES = 200_000
 
 @dataclass(frozen=True)
 class ChunkResult:
-    """What a worker reports for one chunk: its index, case count, outcome counts and time [s]."""
+    """What a worker reports for one chunk: its index, case count, outcome counts, the task's wall time
+    and the worker process's CPU time meanwhile [s], and whether it computed the chunk (False: the
+    file was already there)."""
 
     index: int
     cases: int
     outcomes: dict[str, int]
     seconds: float
+    cpu_seconds: float
     computed: bool
 
 
@@ -86,7 +89,8 @@ class Progress:
 
 @dataclass(frozen=True)
 class AtlasSummary:
-    """The outcome of a run: cases, chunks run and skipped, outcome counts, wall time [s]."""
+    """The outcome of a run: cases, chunks run and skipped, outcome counts, wall time [s], and the CPU
+    time [s] the workers' tasks spent on the chunks run."""
 
     out: Path
     cases: int
@@ -97,6 +101,7 @@ class AtlasSummary:
     outcomes: dict[str, int] = field(default_factory=dict)
     wall_time: float = 0.0
     cases_run: int = 0
+    task_cpu_time: float = 0.0
 
     @property
     def cases_per_second(self) -> float:
@@ -106,7 +111,7 @@ class AtlasSummary:
 
 def run_chunk(spec_json: str, index: int, out: str, version: str) -> ChunkResult:
     """Compute and write chunk ``index`` (the Dask task). A chunk already on disk is only counted."""
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     cases = cases_for(spec_json)
     column = outcome_column(cases)
     path = chunk_path(Path(out), index)
@@ -118,7 +123,8 @@ def run_chunk(spec_json: str, index: int, out: str, version: str) -> ChunkResult
     else:
         table = pq.read_table(path, columns=[column])
     counts = Counter(table.column(column).to_pylist())
-    return ChunkResult(index, table.num_rows, dict(counts), time.perf_counter() - started, computed)
+    wall, cpu = time.perf_counter() - started, time.process_time() - cpu
+    return ChunkResult(index, table.num_rows, dict(counts), wall, cpu, computed)
 
 
 def check_size(cases: Cases, max_cases: int, confirm: bool) -> None:
@@ -191,6 +197,7 @@ def _run(
     todo = [i for i in range(cases.chunks) if i not in done]
     cases_done = sum(len(cases.chunk_range(i)) for i in done)
     cases_run = 0
+    task_cpu = 0.0
     chunks_done = len(done)
     # Keep a few chunks per worker in flight: enough to keep workers busy, few to cancel on interrupt.
     in_flight = max(2, 2 * len(client.scheduler_info(n_workers=-1).get("workers", {})) + 2)
@@ -213,6 +220,7 @@ def _run(
             outcomes.update(result.outcomes)
             cases_done += result.cases
             cases_run += result.cases
+            task_cpu += result.cpu_seconds
             chunks_done += 1
             following = next(pending, None)
             if following is not None:
@@ -234,4 +242,5 @@ def _run(
         outcomes=dict(sorted(outcomes.items())),
         wall_time=time.perf_counter() - started,
         cases_run=cases_run,
+        task_cpu_time=task_cpu,
     )

@@ -93,11 +93,17 @@ def serial(cases: Cases, sample: int) -> dict[str, float]:
         one(i)
     step = max(1, cases.count // sample)
     indices = range(0, cases.count, step)
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     for i in indices:
         one(i)
-    seconds = time.perf_counter() - started
-    return {"cases": len(indices), "seconds": seconds, "per_case_ms": 1e3 * seconds / len(indices)}
+    seconds, cpu = time.perf_counter() - started, time.process_time() - cpu
+    n = len(indices)
+    return {
+        "cases": n,
+        "seconds": seconds,
+        "per_case_ms": 1e3 * seconds / n,
+        "cpu_per_case_ms": 1e3 * cpu / n,
+    }
 
 
 def _warm(client: Any, spec: AtlasSpec) -> None:
@@ -120,6 +126,7 @@ def on_dask(spec: AtlasSpec, workers: int) -> dict[str, Any]:
         "seconds": summary.wall_time,
         "per_case_ms": 1e3 * summary.wall_time / summary.cases,
         "cases_per_s": summary.cases_per_second,
+        "task_cpu_per_case_ms": 1e3 * summary.task_cpu_time / summary.cases,
         "outcomes": summary.outcomes,
     }
 
@@ -131,6 +138,9 @@ def memory_run(cases: int, workers: int, chunk_size: int) -> dict[str, Any]:
 
     def sample(p: Progress) -> None:
         samples.append((p.cases_done, rss_mb()))
+        if len(samples) % max(1, p.chunks_total // 10) == 0:
+            print(f"  memory run: {p.cases_done}/{p.cases_total} cases, {p.elapsed:.0f} s, "
+                  f"client RSS {samples[-1][1]:.1f} MB", flush=True)  # fmt: skip
 
     with local_client(workers) as client, tempfile.TemporaryDirectory() as tmp:
         _warm(client, spec)
@@ -154,18 +164,22 @@ def memory_run(cases: int, workers: int, chunk_size: int) -> dict[str, Any]:
 def main() -> int:
     """Run the benchmark and print its table."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--cases", type=int, default=100_000, help="feasibility cases (default 100000)")
+    parser.add_argument(
+        "--cases", type=int, default=100_000, help="feasibility cases (default 100000; 0 skips)"
+    )
     parser.add_argument("--serial-cases", type=int, default=20_000, help="serial sample (default 20000)")
-    parser.add_argument("--plan-cases", type=int, default=2000, help="plan cases (default 2000)")
+    parser.add_argument("--plan-cases", type=int, default=2000, help="plan cases (default 2000; 0 skips)")
     parser.add_argument("--memory-cases", type=int, default=1_000_000, help="memory run; 0 skips it")
     parser.add_argument("--chunk-size", type=int, default=2000, help="cases per chunk (default 2000)")
     parser.add_argument("--out", type=Path, default=Path("bench/results/atlas.json"))
     args = parser.parse_args()
-    report: dict[str, Any] = {"cpu_count": os.cpu_count(), "load_average": os.getloadavg()}
+    report: dict[str, Any] = {"cpu_count": os.cpu_count(), "load_average_start": os.getloadavg()}
     for kind, make, count in (
         ("feasibility", feasibility_spec, args.cases),
         ("plan", plan_spec, args.plan_cases),
     ):
+        if count <= 0:
+            continue
         spec = make(count, args.chunk_size if kind == "feasibility" else max(50, args.chunk_size // 10))
         cases = build_cases(spec)
         base = serial(cases, min(args.serial_cases, cases.count))
@@ -176,15 +190,18 @@ def main() -> int:
             "dask_1": one,
             "dask_2": two,
             "overhead_1_worker": one["per_case_ms"] / base["per_case_ms"] - 1.0,
+            "cpu_overhead_per_case": one["task_cpu_per_case_ms"] / base["cpu_per_case_ms"] - 1.0,
             "speedup_2_workers_vs_serial": base["per_case_ms"] / two["per_case_ms"],
             "speedup_2_vs_1_worker": one["seconds"] / two["seconds"],
         }
         r = report[kind]
         print(f"{kind}: {cases.count} cases (chunks of {spec.chunk_size}); serial sample {base['cases']}")
-        print(f"  serial       {base['per_case_ms']:.3f} ms/case  {1e3 / base['per_case_ms']:8.1f} cases/s")
+        print(f"  serial       {base['per_case_ms']:.3f} ms/case  {1e3 / base['per_case_ms']:8.1f} cases/s"
+              f"  (CPU {base['cpu_per_case_ms']:.3f} ms/case)")  # fmt: skip
         for name, d in (("dask 1 worker", one), ("dask 2 workers", two)):
             rate = f"{d['per_case_ms']:.3f} ms/case  {d['cases_per_s']:8.1f} cases/s"
-            print(f"  {name:<13}{rate}  ({d['seconds']:.1f} s)")
+            cpu = f"task CPU {d['task_cpu_per_case_ms']:.3f} ms/case"
+            print(f"  {name:<15}{rate}  ({d['seconds']:.1f} s; {cpu})")
         print(
             f"  overhead, 1 worker: {100 * r['overhead_1_worker']:+.1f}% of the serial cost (target <= 10%)"
         )
@@ -200,7 +217,9 @@ def main() -> int:
             f"end {m['rss_end_mb']:.0f} MB "
             f"(growth after the first tenth {m['growth_after_first_tenth_mb']:+.1f} MB)"
         )
-    print(f"load average at the start: {report['load_average']}")
+    report["load_average_end"] = os.getloadavg()
+    start, end = report["load_average_start"], report["load_average_end"]
+    print(f"load average (1, 5, 15 min) at the start {start}, at the end {end}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
     print(f"written to {args.out}")
