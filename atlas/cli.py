@@ -30,7 +30,7 @@ def add_atlas_parser(sub: Any) -> None:
     p = sub.add_parser(
         "atlas",
         help="sweep many requests on Dask into a Parquet dataset (a reachability atlas)",
-        description=__doc__.split("\n\n")[1] if __doc__ else None,
+        description=(__doc__ or "").split("\n\n")[1].replace("``", ""),
     )
     p.add_argument("spec", metavar="SPEC", help="atlas spec (JSON; - for standard input)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="dataset directory (resumed)")
