@@ -89,8 +89,8 @@ class Progress:
 
 @dataclass(frozen=True)
 class AtlasSummary:
-    """The outcome of a run: cases, chunks run and skipped, outcome counts, wall time [s], and the CPU
-    time [s] the workers' tasks spent on the chunks run."""
+    """The outcome of a run: cases, chunks run and skipped, outcome counts, wall time [s], and the wall
+    and CPU time [s] the workers' tasks spent on the chunks run (summed over the tasks)."""
 
     out: Path
     cases: int
@@ -102,6 +102,7 @@ class AtlasSummary:
     wall_time: float = 0.0
     cases_run: int = 0
     task_cpu_time: float = 0.0
+    task_time: float = 0.0
 
     @property
     def cases_per_second(self) -> float:
@@ -140,11 +141,15 @@ def check_size(cases: Cases, max_cases: int, confirm: bool) -> None:
 @contextmanager
 def local_client(workers: int | None = None) -> Iterator[Client]:
     """A client of a new local cluster: ``workers`` single-threaded processes (default: one per core),
-    on 127.0.0.1, without dashboard; closed on exit."""
+    on 127.0.0.1 only; closed on exit."""
     n = workers if workers is not None else os.cpu_count() or 1
     with (
         LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",  # its HTTP server on a free loopback port, never 8787
         ) as cluster,
         Client(cluster) as client,
     ):
@@ -197,7 +202,7 @@ def _run(
     todo = [i for i in range(cases.chunks) if i not in done]
     cases_done = sum(len(cases.chunk_range(i)) for i in done)
     cases_run = 0
-    task_cpu = 0.0
+    task_cpu = task_wall = 0.0
     chunks_done = len(done)
     # Keep a few chunks per worker in flight: enough to keep workers busy, few to cancel on interrupt.
     in_flight = max(2, 2 * len(client.scheduler_info(n_workers=-1).get("workers", {})) + 2)
@@ -221,6 +226,7 @@ def _run(
             cases_done += result.cases
             cases_run += result.cases
             task_cpu += result.cpu_seconds
+            task_wall += result.seconds
             chunks_done += 1
             following = next(pending, None)
             if following is not None:
@@ -243,4 +249,5 @@ def _run(
         wall_time=time.perf_counter() - started,
         cases_run=cases_run,
         task_cpu_time=task_cpu,
+        task_time=task_wall,
     )

@@ -27,9 +27,12 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 import solver
 from atlas import AtlasSpec, Progress, build_cases, local_client, run_atlas
 from atlas.cases import Cases
+from atlas.run import run_chunk
 
 
 def rss_mb() -> float:
@@ -91,8 +94,9 @@ def serial(cases: Cases, sample: int) -> dict[str, float]:
 
     for i in range(min(20, cases.count)):  # warm-up: imports, LP and NLP construction
         one(i)
-    step = max(1, cases.count // sample)
-    indices = range(0, cases.count, step)
+    # A seeded random sample: a stride could fall on a few of the attitude targets only.
+    rng = np.random.default_rng(20261216)
+    indices = sorted(int(i) for i in rng.choice(cases.count, size=sample, replace=False))
     started, cpu = time.perf_counter(), time.process_time()
     for i in indices:
         one(i)
@@ -104,6 +108,33 @@ def serial(cases: Cases, sample: int) -> dict[str, float]:
         "per_case_ms": 1e3 * seconds / n,
         "cpu_per_case_ms": 1e3 * cpu / n,
     }
+
+
+def in_process(cases: Cases, repeats: int = 3) -> float:
+    """CPU per case of a worker's chunk path (``run_chunk``: cases, solver, rows, Parquet) over the
+    serial loop, on the same cases, alternating, in this process: the atlas's own cost, without Dask."""
+    spec_json = cases.spec.canonical_json()
+    index = cases.chunks // 2
+    chunk = cases.chunk_range(index)
+    serial_cpu = path_cpu = 0.0
+    for _ in range(repeats):
+        cpu = time.process_time()
+        for i in chunk:
+            c = cases.case(i)
+            try:
+                if cases.spec.compute.kind == "plan":
+                    solver.plan(c.start, c.goal, system=cases.system, duration=10.0, goal_attitude=c.window,
+                                objective=solver.Objective.MIN_PEAK_TORQUE, samples=2)  # fmt: skip
+                else:
+                    solver.feasibility(cases.system, c.start, c.goal, goal_attitude=c.window)
+            except solver.InputError:
+                pass
+        serial_cpu += time.process_time() - cpu
+        with tempfile.TemporaryDirectory() as tmp:
+            cpu = time.process_time()
+            run_chunk(spec_json, index, tmp, "bench")
+            path_cpu += time.process_time() - cpu
+    return path_cpu / serial_cpu - 1.0
 
 
 def _warm(client: Any, spec: AtlasSpec) -> None:
@@ -127,6 +158,7 @@ def on_dask(spec: AtlasSpec, workers: int) -> dict[str, Any]:
         "per_case_ms": 1e3 * summary.wall_time / summary.cases,
         "cases_per_s": summary.cases_per_second,
         "task_cpu_per_case_ms": 1e3 * summary.task_cpu_time / summary.cases,
+        "scheduling_overhead": summary.wall_time * workers / summary.task_time - 1.0,
         "outcomes": summary.outcomes,
     }
 
@@ -190,6 +222,7 @@ def main() -> int:
             "dask_1": one,
             "dask_2": two,
             "overhead_1_worker": one["per_case_ms"] / base["per_case_ms"] - 1.0,
+            "atlas_path_overhead_in_process": in_process(cases),
             "cpu_overhead_per_case": one["task_cpu_per_case_ms"] / base["cpu_per_case_ms"] - 1.0,
             "speedup_2_workers_vs_serial": base["per_case_ms"] / two["per_case_ms"],
             "speedup_2_vs_1_worker": one["seconds"] / two["seconds"],
@@ -203,7 +236,13 @@ def main() -> int:
             cpu = f"task CPU {d['task_cpu_per_case_ms']:.3f} ms/case"
             print(f"  {name:<15}{rate}  ({d['seconds']:.1f} s; {cpu})")
         print(
-            f"  overhead, 1 worker: {100 * r['overhead_1_worker']:+.1f}% of the serial cost (target <= 10%)"
+            f"  overhead, 1 worker: {100 * r['overhead_1_worker']:+.1f}% of the serial cost (target <= 10%); "
+            f"task CPU over serial CPU per case {100 * r['cpu_overhead_per_case']:+.1f}%"
+        )
+        print(
+            f"  chunk path in process (same cases, CPU): {100 * r['atlas_path_overhead_in_process']:+.1f}%; "
+            f"Dask scheduling (wall × workers over the tasks' wall): 1 worker "
+            f"{100 * one['scheduling_overhead']:+.1f}%, 2 workers {100 * two['scheduling_overhead']:+.1f}%"
         )
         print(f"  speed-up, 2 workers: {r['speedup_2_workers_vs_serial']:.2f}x serial, "
               f"{r['speedup_2_vs_1_worker']:.2f}x one worker (target >= 1.7x)")  # fmt: skip
