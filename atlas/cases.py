@@ -16,8 +16,8 @@ import numpy as np
 import numpy.typing as npt
 
 import solver
+from app.convert import to_limits, to_system
 from app.errors import ApiProblem
-from app.mapping import to_limits, to_system
 from atlas.spec import (
     AtlasSpec,
     AtlasSpecError,

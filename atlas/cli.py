@@ -102,7 +102,7 @@ def _read_spec(source: str) -> str:
 
 
 def _draw(out: Path, figure: Path, quantity: str | None, agg: Any) -> None:
-    from app.mapping import to_system
+    from app.convert import to_system
     from atlas.spec import AtlasSpec
     from atlas.store import load
     from figures import ImageFormat, render
