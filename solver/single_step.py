@@ -1,8 +1,8 @@
 """One smooth step (paper section 2): the quintic w(t) and the quartic u(w) for given b4 and θ0_fin.
 
 :class:`SingleStepProblem` holds the endpoints and exposes the affine map (b4, θ0_fin) → x(w)
-(method.md fact 1) that the feasibility map and the optimiser build on; :func:`plan_single_step`
-plans with fixed b4 and θ0_fin (the paper's mode).
+(docs/method.md fact 1) that the feasibility map and the optimiser build on; it builds the plan of a
+step with given b4 and θ0_fin (the paper's mode, :func:`solver.planner.plan_single_step`).
 """
 
 from __future__ import annotations
@@ -14,48 +14,21 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
+from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval
 from solver.certificate import SINGULAR_TOL, Certificate, certify
-from solver.errors import InputError
-from solver.kinematics import Configuration, JointConfig, resolve_endpoints
+from solver.kinematics import JointConfig
 from solver.model import System
 from solver.polynomial import QuarticPath
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import LockedElbowSegment, QuarticSegment, Segment, Trajectory
+from solver.transform import u_of, v_of_x
 
-__all__ = ["SingleStepProblem", "check_duration", "check_samples", "plan_single_step"]
+__all__ = ["SingleStepProblem"]
 
 FloatArray = npt.NDArray[np.float64]
 
 #: |Δθ1| below this [rad] means θ1 does not move.
 ROTATION_TOL = 1e-12
-
-
-def check_duration(duration: float, field: str = "duration") -> float:
-    """``duration`` as a float, or :class:`InputError` unless it is finite and > 0 s."""
-    if isinstance(duration, bool) or not isinstance(duration, int | float) or not math.isfinite(duration):
-        raise InputError(field, duration, "must be a finite number of seconds")
-    if duration <= 0.0:
-        raise InputError(field, duration, "must be > 0 s")
-    return float(duration)
-
-
-def check_samples(samples: int, field: str = "samples") -> int:
-    """``samples`` as an int, or :class:`InputError` unless it is an integer from 2 to 1,000,000."""
-    if (
-        isinstance(samples, bool)
-        or not isinstance(samples, int | np.integer)
-        or not 2 <= samples <= 1_000_000
-    ):
-        raise InputError(field, samples, "must be an integer from 2 to 1000000")
-    return int(samples)
-
-
-def check_finite(field: str, value: float) -> float:
-    """``value`` as a float, or :class:`InputError` unless it is a finite number."""
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InputError(field, value, "must be a finite number")
-    return float(value)
 
 
 def exact_cos_range(q2_a: float, q2_b: float) -> tuple[float, float]:
@@ -96,9 +69,9 @@ class SingleStepProblem:
         self.h = goal.theta1 - start.theta1
         self.sigma = -1 if (self.q2_in < 0.0 or self.q2_fin < 0.0) else 1
         k = self.k
-        self.u_in = k.alpha0 * start.theta0 + k.alpha2 * start.theta2 + k.alpha3 * math.sin(self.q2_in)
-        self.v_in = k.alpha1 + 2.0 * k.alpha3 * math.cos(self.q2_in)
-        self.v_fin = k.alpha1 + 2.0 * k.alpha3 * math.cos(self.q2_fin)
+        self.u_in = u_of(k, start.theta0, start.theta2, math.sin(self.q2_in))
+        self.v_in = v_of_x(k, math.cos(self.q2_in))
+        self.v_fin = v_of_x(k, math.cos(self.q2_fin))
         #: u_fin without its α0 θ0_fin term.
         self.u_fin_rest = k.alpha2 * goal.theta2 + k.alpha3 * math.sin(self.q2_fin)
         c_in, c_fin = math.cos(self.q2_in), math.cos(self.q2_fin)
@@ -130,7 +103,7 @@ class SingleStepProblem:
         )
 
     def x_affine(self, omega: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(A, B, C) with x(ω) = A b4 + B θ0_fin + C at ω = w − w_in (method.md fact 1)."""
+        """(A, B, C) with x(ω) = A b4 + B θ0_fin + C at ω = w − w_in (docs/method.md fact 1)."""
         omega = np.asarray(omega, dtype=float)
         base = np.asarray(self.path(0.0, 0.0).x(omega)[0], dtype=float)
         a = np.asarray(self.path(1.0, 0.0).x(omega)[0], dtype=float) - base
@@ -165,7 +138,7 @@ class SingleStepProblem:
         x(ω) = A(ω) b4 + C(ω) with cubics A, C. Moving b4 away from a feasible value, |x| first reaches 1
         where it touches ±1 at an interior ω with zero slope: A b4 + C = ±1 and A' b4 + C' = 0, so
         b4 = −C'/A' at a real root ω of A C' − A' (C ∓ 1) = 0 (degree <= 5). The interval (convex, by
-        method.md fact 1) lies between two consecutive such values; without ``inside``, the midpoints
+        docs/method.md fact 1) lies between two consecutive such values; without ``inside``, the midpoints
         between them are tried with the exact certificate.
         """
         cands = self.tangency_b4s(theta0_final)
@@ -255,35 +228,3 @@ class SingleStepProblem:
             coefficients=tuple(float(c) for c in coefficients),
         )
         return PlanResult(PlanStatus.OK, PlanStatus.OK.message, bounds, plan=plan, certificate=cert)
-
-
-def plan_single_step(
-    system: System,
-    start: Configuration,
-    goal: Configuration,
-    *,
-    b4: float,
-    duration: float = 10.0,
-    samples: int = 201,
-) -> PlanResult:
-    """Plan one smooth step with the given ``b4`` to the goal's θ0 (the paper's mode).
-
-    Refuses (status, no plan) a Δθ0 outside the tight bounds before building anything, endpoints no
-    single step joins, and steps whose exact certificate shows |x(w)| > 1.
-    """
-    b4 = check_finite("b4", b4)
-    duration = check_duration(duration)
-    samples = check_samples(samples)
-    s, g = resolve_endpoints(system, start, goal)
-    bounds = base_rotation_bounds(system, s, g)
-    check = bounds.check(g.theta0 - s.theta0)
-    if not check.within:
-        return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds)
-    problem = SingleStepProblem(system, s, g)
-    structure = problem.structure()
-    if not structure.ok:
-        return PlanResult(structure.status, f"{structure.status.message} ({structure.detail})", bounds)
-    theta0_final = g.theta0
-    if problem.degenerate and abs(theta0_final - problem.locked_theta0_final) <= BOUND_TOL:
-        theta0_final = problem.locked_theta0_final
-    return problem.build(b4, theta0_final, duration, samples, bounds)
