@@ -39,6 +39,7 @@ from app.cli_io import (
     write_json,
 )
 from app.cli_summaries import feasibility_summary, plan_summary
+from atlas.cli import add_atlas_parser
 
 if TYPE_CHECKING:
     from figures import ImageFormat
@@ -247,7 +248,13 @@ def _register_example(sub: argparse._SubParsersAction[argparse.ArgumentParser]) 
 
 #: The sub-commands, in the order ``ffplan --help`` lists them. Another package's command (e.g. ``atlas``)
 #: is one more registrar here: a function adding its parser, whose ``func`` default runs it.
-COMMANDS: tuple[Register, ...] = (_register_serve, _register_plan, _register_feasibility, _register_example)
+COMMANDS: tuple[Register, ...] = (
+    _register_serve,
+    _register_plan,
+    _register_feasibility,
+    _register_example,
+    add_atlas_parser,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
