@@ -46,6 +46,7 @@ _RENAMES: dict[str, tuple[str | int, ...]] = {
     "lo": (0,),
     "hi": (1,),
     "duration": ("duration_s",),
+    "max_sweep": ("max_sweep_deg",),
     "torque": ("torque_nm",),
     "joint_rate": ("joint_rate_deg_s",),
 }
@@ -146,6 +147,9 @@ def solve_plan(request: PlanRequest, settings: solver.SolverSettings | None = No
             u_degree=request.u_degree,
             w_extra=request.w_extra,
             refine=request.refine,
+            allow_cycles=request.allow_cycles,
+            max_sweep=math.radians(request.max_sweep_deg),
+            attitude=solver.Attitude(request.attitude),
         )
     except solver.InputError as error:
         raise input_problem(error) from None

@@ -7,6 +7,7 @@ directly by the CLI.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import solver
@@ -55,7 +56,16 @@ def feasibility(
     start = to_start(request.start)
     goal, window = to_goal(request.goal)
     try:
-        report = solver.feasibility(system, start, goal, goal_attitude=window, settings=settings)
+        report = solver.feasibility(
+            system,
+            start,
+            goal,
+            goal_attitude=window,
+            settings=settings,
+            allow_cycles=request.allow_cycles,
+            max_sweep=math.radians(request.max_sweep_deg),
+            attitude=solver.Attitude(request.attitude),
+        )
     except solver.InputError as error:
         if error.code != "unreachable_pose":
             raise input_problem(error) from None

@@ -23,6 +23,7 @@ from schemas import (
     CertificateOut,
     DerivedConstants,
     FeasibilityResponse,
+    MultiStepOut,
     PlanResponse,
     RefinementOut,
     SegmentOut,
@@ -44,13 +45,15 @@ __all__ = [
     "unreachable_response",
 ]
 
-_METHODS: dict[solver.Method, Literal["single_step", "three_step"]] = {
+_METHODS: dict[solver.Method, Literal["single_step", "three_step", "multi_step"]] = {
     solver.Method.SINGLE_STEP: "single_step",
     solver.Method.THREE_STEP: "three_step",
+    solver.Method.MULTI_STEP: "multi_step",
 }
-_VERDICTS: dict[solver.Verdict, Literal["single_step", "three_step", "infeasible"]] = {
+_VERDICTS: dict[solver.Verdict, Literal["single_step", "three_step", "multi_step", "infeasible"]] = {
     solver.Verdict.SINGLE_STEP: "single_step",
     solver.Verdict.THREE_STEP: "three_step",
+    solver.Verdict.MULTI_STEP: "multi_step",
     solver.Verdict.INFEASIBLE: "infeasible",
 }
 
@@ -160,6 +163,8 @@ def plan_response(result: solver.PlanResult) -> PlanResponse:
         b4=b4,
         coefficients=_finite(p.coefficients, "coefficient"),
         segments=_segments(p.trajectory),
+        cycles=p.cycles,
+        cycle_rotation_deg=_finite((math.degrees(r) for r in p.cycle_rotations), "cycle rotation"),
         bounds_deg=bounds_deg(result.bounds),
         certificate=CertificateOut.model_construct(x_min=x_min, x_max=x_max, exact=bool(cert.exact)),
         peak_torque_nm=_finite(p.peak_torque, "peak torque"),
@@ -199,8 +204,20 @@ def feasibility_response(report: solver.FeasibilityReport) -> FeasibilityRespons
             b4_range=b4_range(single.b4_range),
         ),
         three_step=ThreeStepOut(feasible=report.three_step_feasible),
+        multi_step=_multi_step_out(report.cycles),
         verdict=_VERDICTS[report.verdict],
         reason=report.reason,
+    )
+
+
+def _multi_step_out(cycles: solver.CycleReport | None) -> MultiStepOut:
+    """What cycles can do; nothing is known when they are not allowed or a pose is unreachable."""
+    if cycles is None:
+        return MultiStepOut(feasible=False, cycles=None, max_rotation_per_cycle_deg=None)
+    return MultiStepOut(
+        feasible=cycles.feasible,
+        cycles=cycles.cycles,
+        max_rotation_per_cycle_deg=math.degrees(cycles.per_cycle),
     )
 
 
@@ -214,6 +231,7 @@ def unreachable_response(delta_theta0_deg: float | None, where: str, rule: str) 
         within_bounds=False,
         single_step=SingleStepOut(feasible=False, theta0_final_range_deg=None, b4_range=None),
         three_step=ThreeStepOut(feasible=False),
+        multi_step=_multi_step_out(None),
         verdict="infeasible",
         reason=f"unreachable pose: {where}: {rule}",
     )

@@ -9,6 +9,9 @@ the Table 1 system, θ0_fin inside the single-step range so that every objective
 answer). The baseline is what the optimiser replaces: a dense scan of 2000 b4 values over the feasible
 interval, each evaluated by the core (peak torque on the core's grid).
 
+Multi-cycle rows: example A's arm with Δθ0 = 180° and 300° (beyond the tight bounds, so ``auto`` plans
+cycles), each objective (min_time under |τ| <= (5, 2) N m), and min_torque_squared with ``refine``.
+
 Run: ``.venv/bin/python bench/plan_latency.py [--requests 100] [--out bench/results/plan_latency.json]``.
 """
 
@@ -71,6 +74,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--requests", type=int, default=100)
     parser.add_argument("--scan-cases", type=int, default=10, help="random cases also timed with the scan")
+    parser.add_argument("--cycle-repeats", type=int, default=15, help="timed runs per multi-cycle row")
+    parser.add_argument(
+        "--refine-repeats", type=int, default=3, help="timed runs per refined multi-cycle row"
+    )
     parser.add_argument("--family-cases", type=int, default=20, help="random cases also planned with (8, 4)")
     parser.add_argument("--out", type=Path, default=Path("bench/results/plan_latency.json"))
     args = parser.parse_args()
@@ -124,6 +131,8 @@ def main() -> None:
     plan_med = results["plan_min_peak_torque"]["median_ms"] / 1e3  # type: ignore[index]
     results["speedup_min_peak_torque_vs_scan"] = base / plan_med
     results["plan_failures"] = failures
+    cycles, cycle_failures = multi_cycle_rows(args.cycle_repeats, args.refine_repeats)
+    results.update(cycles)
     unit = results["plan_fixed_b4"]["median_ms"]  # type: ignore[index]
     targets = {"feasibility": 3.0, "plan_family_8_4_min_peak_torque": 100.0}
     print(f"{'call':<34}{'median ms':>10}{'p95 ms':>9}{'n':>5}{'x fixed_b4':>11}{'target':>8}")
@@ -137,9 +146,40 @@ def main() -> None:
             print(f"{key:<34}{val['median_ms']:>10.2f}{val['p95_ms']:>9.2f}{val['n']:>5}{ratio:>11.1f}"
                   f"{target:>8.0f}")  # fmt: skip
     print(f"plan(min_peak_torque) is {results['speedup_min_peak_torque_vs_scan']:.0f}x faster than the scan")
+    results["cycles_failures"] = cycle_failures
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2))
+    print(f"failed multi-cycle plans per row: {cycle_failures}")
     print(f"failed plans: {failures}; written to {args.out}")
+
+
+def multi_cycle_rows(repeats: int, refine_repeats: int) -> tuple[dict[str, object], dict[str, int]]:
+    """Latency of multi-cycle plans (example A's arm, Δθ0 = 180° and 300°, each objective and refine)
+    and the failures per row (a refinement that fails keeps the stop-and-go plan: counted here)."""
+    start, goal = EXAMPLES["A"]
+    variants: dict[str, dict[str, object]] = {
+        "min_peak_torque": {"objective": Objective.MIN_PEAK_TORQUE},
+        "min_torque_squared": {"objective": Objective.MIN_TORQUE_SQUARED},
+        "min_time": {"objective": Objective.MIN_TIME, "limits": Limits(torque=(5.0, 2.0))},
+        "min_torque_squared_refine": {"objective": Objective.MIN_TORQUE_SQUARED, "refine": True},
+    }
+    out: dict[str, object] = {}
+    failed: dict[str, int] = {}
+    for delta in (180.0, 300.0):
+        far = JointConfig(start.theta0 + math.radians(delta), goal.theta1, goal.theta2)
+        for name, kw in variants.items():
+            solver.plan(start, far, **kw)  # type: ignore[arg-type]  # warm up (the collocation NLP)
+            lat = []
+            for _ in range(refine_repeats if "refine" in name else repeats):
+                t0 = time.perf_counter()
+                res = solver.plan(start, far, **kw)  # type: ignore[arg-type]
+                lat.append(time.perf_counter() - t0)
+                ok = res.success and res.plan is not None and res.plan.method is solver.Method.MULTI_STEP
+                ok = ok and (res.refinement is None or res.refinement.converged)
+                key = f"{delta:.0f}deg_{name}"
+                failed[key] = failed.get(key, 0) + (not ok)
+            out[f"cycles_{delta:.0f}deg_{name}"] = summary(lat)
+    return out, failed
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ __all__ = [
     "TORQUE_RANGE_NM",
     "BoundsDeg",
     "CertificateOut",
+    "CycleOptions",
     "LimitsSpec",
     "PlanRequest",
     "PlanResponse",
@@ -38,8 +39,9 @@ B4_LIMIT = 1e9
 #: The physically meaningful torque limits [N m]: micro-newton-metres to mega-newton-metres. Beyond
 #: them, min_time durations leave floating point (1e-160 N m overflowed before this range).
 TORQUE_RANGE_NM = (1e-6, 1e6)
-#: The meaningful joint rate limits [deg/s].
-JOINT_RATE_RANGE_DEG_S = (1e-6, 1e5)
+#: The meaningful joint rate limits [deg/s]: within the solver's [1e-6, 1e3] rad/s (solver.problem
+#: RATE_RANGE), so that a schema-valid limit is never refused by the solver (1e-6 deg/s was).
+JOINT_RATE_RANGE_DEG_S = (6e-5, 5.7e4)
 
 Torque = Annotated[float, Strict(), Field(ge=TORQUE_RANGE_NM[0], le=TORQUE_RANGE_NM[1], allow_inf_nan=False)]
 Rate = Annotated[
@@ -61,6 +63,29 @@ class LimitsSpec(ApiModel):
         default=None,
         description=f"Joint rate limits [|q̇1|, |q̇2|] [deg/s], each from {JOINT_RATE_RANGE_DEG_S[0]:g} to "
         f"{JOINT_RATE_RANGE_DEG_S[1]:g}.",
+    )
+
+
+class CycleOptions(ApiModel):
+    """Multi-cycle manoeuvres and what the goal's θ0 means (shared by plan and feasibility requests)."""
+
+    allow_cycles: Annotated[bool, Strict()] = Field(
+        default=True,
+        description="Let method auto plan a multi-cycle manoeuvre (θ1 reversing) for a goal attitude beyond "
+        "the tight bounds; false refuses it (outside_physical_bounds), as without cycles.",
+    )
+    max_sweep_deg: Annotated[float, Strict()] = Field(
+        default=180.0,
+        ge=0.001,
+        le=360.0,
+        allow_inf_nan=False,
+        description="Largest travel of θ1 in any one step of a multi-cycle manoeuvre [deg], 0.001 to 360; "
+        "bounds the rotation per cycle.",
+    )
+    attitude: Literal["angle", "orientation"] = Field(
+        default="angle",
+        description="angle: the goal's theta0_deg exactly; orientation: theta0_deg plus any multiple of "
+        "360° (the cheapest is planned; theta0_final_deg says which, unwrapped).",
     )
 
 
@@ -91,6 +116,14 @@ PLAN_REQUEST_RULES: list[dict[str, Any]] = [
         "then": _objective_is(Objective.MIN_TORQUE_SQUARED.value),
     },
     {
+        "if": {"required": ["method"], "properties": {"method": {"const": Method.MULTI_STEP.value}}},
+        "then": {"not": _objective_is(Objective.FIXED_B4.value)},
+    },
+    {
+        "if": {"required": ["attitude"], "properties": {"attitude": {"const": "orientation"}}},
+        "then": {"properties": {"goal": {"not": {"required": ["theta0_window_deg"]}}}},
+    },
+    {
         "if": _objective_is(Objective.MIN_TIME.value),
         "then": {
             "required": ["limits"],
@@ -102,12 +135,13 @@ PLAN_REQUEST_RULES: list[dict[str, Any]] = [
 ]
 
 
-class PlanRequest(ApiModel):
+class PlanRequest(CycleOptions):
     """A planning request: from ``start`` to ``goal`` in ``duration_s`` seconds.
 
     Cross-field rules (also in the document, as ``allOf`` of if/then): objective fixed_b4 needs b4 (and
     u_degree 4, w_extra 0), the other objectives leave b4 null; refine needs min_torque_squared;
-    min_time needs limits.torque_nm.
+    min_time needs limits.torque_nm; method multi_step needs an objective other than fixed_b4. Attitude
+    orientation needs the goal's theta0_deg (not theta0_window_deg).
     """
 
     model_config = ConfigDict(json_schema_extra=lambda schema: schema.update(allOf=PLAN_REQUEST_RULES))
@@ -141,7 +175,8 @@ class PlanRequest(ApiModel):
     )
     method: Method = Field(
         default=Method.AUTO,
-        description="auto (single step, else three steps), single_step (only one smooth step) or three_step.",
+        description="auto (single step, else three steps, else cycles beyond the tight bounds), single_step "
+        "(only one smooth step), three_step or multi_step (cycles, then a three-step final approach).",
     )
     limits: LimitsSpec = Field(default=LimitsSpec(), description="Actuator limits.")
     samples: Integer = Field(
@@ -187,6 +222,15 @@ class PlanRequest(ApiModel):
             )
         if self.refine and self.objective is not Objective.MIN_TORQUE_SQUARED:
             raise _error(("refine",), "refine_objective", "refine needs objective min_torque_squared", True)
+        if self.attitude == "orientation" and self.goal.theta0_window_deg is not None:
+            raise _error(
+                ("attitude",), "orientation_window", "attitude orientation needs the goal's theta0_deg, "
+                "not theta0_window_deg", self.attitude,
+            )  # fmt: skip
+        if self.method is Method.MULTI_STEP and self.objective is Objective.FIXED_B4:
+            raise _error(
+                ("method",), "multi_step_fixed_b4", "multi_step cannot use objective fixed_b4", "multi_step"
+            )
         if self.objective is Objective.MIN_TIME and self.limits.torque_nm is None:
             raise _error(
                 ("limits", "torque_nm"),
@@ -272,7 +316,9 @@ class PlanResponse(ResponseModel):
     """A planned manoeuvre (status ok). Refusals are problem details (422/503), never a 200."""
 
     status: Literal["ok"] = Field(description='Always "ok" in a 200 answer.')
-    method: Literal["single_step", "three_step"] = Field(description="How the manoeuvre is built.")
+    method: Literal["single_step", "three_step", "multi_step"] = Field(
+        description="How the manoeuvre is built."
+    )
     duration_s: float = Field(description="Total duration [s] (for min_time: the shortest one).")
     theta0_final_deg: float = Field(description="Final base attitude θ0_fin [deg].")
     b4: float | None = Field(
@@ -283,7 +329,13 @@ class PlanResponse(ResponseModel):
         "rad, u in kg m² rad); empty for a three-step or refined plan."
     )
     segments: list[SegmentOut] = Field(
-        description="The steps, in order (one for a single step, up to three)."
+        description="The steps, in order (one for a single step, up to three for three steps, every step "
+        "of a multi-step plan)."
+    )
+    cycles: int = Field(description="Number of cycles of a multi-step plan (0 for the other methods).")
+    cycle_rotation_deg: list[float] = Field(
+        description="Base rotation of each cycle [deg] (the closed loop's ∮ f1 dθ1), in order; empty without "
+        "cycles."
     )
     bounds_deg: BoundsDeg = Field(description="Bounds on Δθ0 = θ0_fin − θ0_in [deg].")
     certificate: CertificateOut = Field(

@@ -13,6 +13,9 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
+from solver.cycle_bounds import Attitude, CycleRange, check_max_sweep, window_target
+from solver.cycles import plan_multi_step, plan_orientation, refine_intervals, refined_multi_step
+from solver.errors import InputError
 from solver.families import FamilyShape, PaperFamily, build_family_plan, optimise_family
 from solver.feasibility import SingleStepRange, single_step_range
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
@@ -47,6 +50,11 @@ class PlanningProblem:
     within it (the goal's θ0 is then ignored). ``b4`` is needed by, and only used with,
     ``Objective.FIXED_B4``. ``duration`` is the manoeuvre time [s] (for ``min_time``: ignored, the
     result says the shortest). ``samples`` instants are returned.
+
+    ``allow_cycles`` lets ``auto`` plan a multi-cycle manoeuvre (:mod:`solver.cycles`) for a request
+    outside the tight bounds (False: refuse it, as before); ``method`` MULTI_STEP forces one.
+    ``max_sweep`` [rad] caps θ1's travel in any one step of it. ``attitude`` ORIENTATION lets θ0_fin be
+    the goal's θ0 plus any multiple of 2π (the cheapest is planned).
     """
 
     start: Configuration
@@ -64,6 +72,9 @@ class PlanningProblem:
     w_extra: int = 0
     refine: bool = False
     refine_settings: RefineSettings | None = None
+    allow_cycles: bool = True
+    max_sweep: float = math.pi
+    attitude: Attitude = Attitude.ANGLE
 
     @property
     def shape(self) -> FamilyShape:
@@ -74,20 +85,42 @@ class PlanningProblem:
         """Raise :class:`InputError` for requests that make no sense, before anything is solved
         (:func:`solver.validation.check_request`)."""
         check_request(self)
+        check_max_sweep(self.max_sweep)
+        if not isinstance(self.allow_cycles, bool):
+            raise InputError("allow_cycles", self.allow_cycles, "must be true or false")
+        if not isinstance(self.attitude, Attitude):
+            raise InputError("attitude", self.attitude, f"must be one of {[a.value for a in Attitude]}")
+        if self.attitude is Attitude.ORIENTATION and self.goal_attitude is not None:
+            raise InputError("attitude", self.attitude.value, "orientation needs the goal's θ0, not a window")
+        if self.method is Method.MULTI_STEP and self.objective is Objective.FIXED_B4:
+            raise InputError("method", self.method.value, "multi_step cannot use objective fixed_b4")
 
     def solve(self) -> PlanResult:
         """Plan the request; see the module docstring for the flow. The deadline of the settings is
         checked between stages (and stops every solve): when it passes the answer is SOLVER_TIMEOUT."""
         self.validate()
         start, goal = resolve_endpoints(self.system, self.start, self.goal)
+        if self.attitude is Attitude.ORIENTATION:
+            rng = CycleRange.for_start(start, self.max_sweep)
+            plain = replace(self, start=start, attitude=Attitude.ANGLE)
+            return plan_orientation(self.system, start, goal, rng, self.method, plain.solve_for)
         bounds = base_rotation_bounds(self.system, start, goal)
         refusal = self._prefilter(start, goal, bounds)
-        if refusal is not None:
+        cycles = self.method is Method.MULTI_STEP or (
+            refusal is not None and self.method is Method.AUTO and self.allow_cycles
+        )
+        if refusal is not None and not cycles:
             return refusal
+        if refusal is not None and self.objective is Objective.FIXED_B4:
+            note = "; cycles would reach it, but objective fixed_b4 plans the paper's single step only"
+            return replace(refusal, message=refusal.message + note)
         deadline = self.settings.deadline
         if expired(deadline):
             return _timeout(bounds)
-        result = self._polynomial(start, goal, bounds)
+        if cycles:
+            result = self._check_limits(self._multi_step(start, goal, bounds))
+        else:
+            result = self._polynomial(start, goal, bounds)
         if not self.refine or not result.success or result.plan is None:
             return result
         if expired(deadline):
@@ -102,7 +135,11 @@ class PlanningProblem:
             window=self.goal_attitude,
             settings=self.refine_settings
             if self.refine_settings is not None
-            else RefineSettings(max_iter=self.settings.max_iter, max_cpu_time=self.settings.max_cpu_time),
+            else RefineSettings(
+                intervals=refine_intervals(len(result.plan.trajectory.segments)),
+                max_iter=self.settings.max_iter,
+                max_cpu_time=self.settings.max_cpu_time,
+            ),
             deadline=deadline,
         )
         if refined.status is PlanStatus.SOLVER_TIMEOUT and expired(deadline):
@@ -110,11 +147,36 @@ class PlanningProblem:
         plan = self._check_limits(
             build_refined_plan(refined, start, goal, self.samples, bounds, method=result.plan.method)
         )
+        if result.plan.method is Method.MULTI_STEP:
+            plan = refined_multi_step(plan, result.plan)
         if plan.success:
             return replace(plan, refinement=Refinement(True, "", refined.stats))
         # the refinement gave nothing that may be flown: keep the polynomial plan, and say so
         reason = plan.message if refined.success else f"{refined.status.value}: {refined.detail}"
         return replace(result, refinement=Refinement(False, reason, refined.stats))
+
+    def solve_for(self, theta0_final: float, method: Method) -> PlanResult:
+        """This request with the goal's θ0 replaced by ``theta0_final`` [rad] and ``method``."""
+        start, goal = resolve_endpoints(self.system, self.start, self.goal)
+        goal = JointConfig(theta0_final, goal.theta1, goal.theta2)
+        return replace(self, start=start, goal=goal, method=method).solve()
+
+    def _multi_step(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
+        """The multi-cycle manoeuvre; with a θ0_fin window, to the window's point nearest the reach."""
+        target = goal.theta0
+        if self.goal_attitude is not None:
+            target = window_target(self.goal_attitude.lo, self.goal_attitude.hi, start, goal, self.system)
+        return plan_multi_step(
+            self.system,
+            start,
+            JointConfig(target, goal.theta1, goal.theta2),
+            bounds,
+            rng=CycleRange.for_start(start, self.max_sweep),
+            objective=self.objective,
+            limits=self.limits,
+            duration=self.duration,
+            samples=self.samples,
+        )
 
     def _polynomial(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
         """The polynomial plan: one smooth step if one exists (unless three steps are asked for),
@@ -284,6 +346,9 @@ def plan(
     w_extra: int = 0,
     refine: bool = False,
     refine_settings: RefineSettings | None = None,
+    allow_cycles: bool = True,
+    max_sweep: float = math.pi,
+    attitude: Attitude = Attitude.ANGLE,
 ) -> PlanResult:
     """Plan a manoeuvre from ``start`` to ``goal``; see :class:`PlanningProblem` for the arguments.
 
@@ -306,6 +371,9 @@ def plan(
         w_extra=w_extra,
         refine=refine,
         refine_settings=refine_settings,
+        allow_cycles=allow_cycles,
+        max_sweep=max_sweep,
+        attitude=attitude,
     ).solve()
 
 
