@@ -30,6 +30,7 @@ from solver.result import PlanStatus, SolverStats
 from solver.single_step import SingleStepProblem
 
 __all__ = [
+    "COARSE_TOL",
     "CONVERGED",
     "DEADLINE_STOP",
     "TIME_LIMITS",
@@ -39,6 +40,7 @@ __all__ = [
     "Solve",
     "balanced_duration",
     "cached",
+    "coarse_options",
     "expired",
     "ipopt_options",
     "plan_status",
@@ -72,6 +74,15 @@ def ipopt_options(max_iter: int, max_cpu_time: float, tol: float, acceptable_tol
         "ipopt.acceptable_tol": acceptable_tol,
         "ipopt.mu_strategy": "adaptive",
     }
+
+
+#: IPOPT's tolerances for a stage that only locates the peaks (see :func:`solve_stages`).
+COARSE_TOL = 1e-3
+
+
+def coarse_options(options: Mapping[str, Any]) -> dict[str, Any]:
+    """``options`` (:func:`ipopt_options`) with the tolerances of a peak-locating stage."""
+    return {**options, "ipopt.tol": COARSE_TOL, "ipopt.acceptable_tol": 10.0 * COARSE_TOL}
 
 
 def balanced_duration(duration: float, epigraph: float) -> float:
@@ -278,6 +289,7 @@ def solve_stages(
     bounds: Mapping[str, Any],
     locked: Callable[[FloatArray, list[float]], None] | None = None,
     attempts: int = 2,
+    coarse: Nlp | None = None,
 ) -> FloatArray:
     """The solve of every single-step NLP: the margin retry around the peak-grid refinement.
 
@@ -288,6 +300,10 @@ def solve_stages(
     that does not converge ends the loop; one whose optimum ``accept`` (the exact certificate) ends
     it too; otherwise the margin grows tenfold (+1e-3) and the next attempt starts. Returns the last
     optimum; ``run`` has the statistics and the last status.
+
+    ``coarse`` (the same NLP built with :func:`coarse_options`) solves the uniform-node stage when
+    ``refine`` is given: that stage only locates the peaks for the refined one, which converges to
+    the full tolerance from it; a coarse solve that does not converge is redone with ``nlp``.
     """
     z: FloatArray | None = None
     for _attempt in range(attempts):
@@ -300,7 +316,15 @@ def solve_stages(
                     assert refine is not None and z is not None
                     p = params(margin, refine(z))
                     x0 = z.tolist()
-                solve = run.add(nlp.solve(deadline, x0=epigraph(x0, p), p=p, **bounds))
+                start_x = epigraph(x0, p)
+                solve = None
+                if stage == 0 and refine is not None and coarse is not None:
+                    with coarse.lock:
+                        solve = run.add(coarse.solve(deadline, x0=list(start_x), p=p, **bounds))
+                    if not solve.converged and solve.status != DEADLINE_STOP:
+                        solve = None
+                if solve is None:
+                    solve = run.add(nlp.solve(deadline, x0=start_x, p=p, **bounds))
                 z = solve.x
                 converged = solve.converged
                 if not converged:

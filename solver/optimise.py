@@ -26,6 +26,7 @@ from solver.nlp import (
     Run,
     balanced_duration,
     cached,
+    coarse_options,
     pack_step,
     plan_status,
     solve_stages,
@@ -92,8 +93,11 @@ class _Nlp:
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
         # a solve takes ~10 iterations of ~0.1 ms: the deadline is looked at every 4th
-        self.nlp = Nlp(f"ffplan_{key.objective.value}", {"x": z, "p": p, "f": obj, "g": gg},
-                       settings.ipopt_options(), check_every=4)  # fmt: skip
+        nlp = {"x": z, "p": p, "f": obj, "g": gg}
+        self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, settings.ipopt_options(), check_every=4)
+        # the uniform-node stage of a peak objective only locates the peaks (solve_stages)
+        self.coarse = Nlp(f"ffplan_{key.objective.value}_coarse", nlp,
+                          coarse_options(settings.ipopt_options()), check_every=4)  # fmt: skip
         self.lock = self.nlp.lock
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
 
@@ -229,7 +233,7 @@ def optimise_single_step(
         nlp.nlp, run, settings.deadline, margin=settings.margin, start=lambda _z: list(start_z),
         params=lambda m, taus: params(m, uniform if taus is None else taus),
         refine=refine if peak_objective else None, epigraph=epigraph, accept=certified,
-        bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},
+        bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0}, coarse=nlp.coarse,
     )  # fmt: skip
     b4 = b4_of(z)
     theta0_final = min(max(float(z[1]), t_lo), t_hi)  # back into the window (IPOPT relaxes bounds)
