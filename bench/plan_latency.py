@@ -2,7 +2,8 @@
 
 Every latency is also given as a ratio to ``plan_fixed_b4`` (evaluate and sample one plan of a given
 b4, no optimiser) measured in the same run, with the targets of issue 9: every objective with the
-paper family <= 10x, feasibility <= 3x, the (8, 4) family's min_peak_torque <= 100x.
+paper family <= 10x, feasibility <= 3x, the (8, 4) family's min_peak_torque <= 100x. The mean IPOPT
+iterations per request are printed too: unlike times, they do not depend on the machine's load.
 
 Cases: the paper's examples A and B and a fixed seeded set of 100 random requests (random endpoints on
 the Table 1 system, θ0_fin inside the single-step range so that every objective has a single-step
@@ -110,14 +111,19 @@ def main() -> None:
         "feasibility": summary(feas),
     }
     failures = 0
+    iterations: dict[str, float] = {}
     for name, kw in objectives.items():
-        lat = []
+        lat, iters = [], []
         for s, g in family_cases if name.startswith("family") else cases:
             t0 = time.perf_counter()
             res = solver.plan(s, g, **request(kw, s, g))  # type: ignore[arg-type]
             lat.append(time.perf_counter() - t0)
             failures += not res.success
+            iters.append(res.solver.iterations if res.solver is not None else 0)
         results[f"plan_{name}"] = summary(lat)
+        # IPOPT iterations per request: deterministic, so a change shows even on a busy machine
+        iterations[f"plan_{name}"] = float(np.mean(iters))
+    results["mean_ipopt_iterations"] = iterations
     scan = [timed(partial(dense_scan, s, g)) for s, g in cases[: 2 + args.scan_cases]]
     results["baseline_dense_scan"] = summary(scan)
     base = float(np.median(scan))
@@ -126,16 +132,17 @@ def main() -> None:
     results["plan_failures"] = failures
     unit = results["plan_fixed_b4"]["median_ms"]  # type: ignore[index]
     targets = {"feasibility": 3.0, "plan_family_8_4_min_peak_torque": 100.0}
-    print(f"{'call':<34}{'median ms':>10}{'p95 ms':>9}{'n':>5}{'x fixed_b4':>11}{'target':>8}")
+    print(f"{'call':<34}{'median ms':>10}{'p95 ms':>9}{'n':>5}{'x fixed_b4':>11}{'target':>8}{'iters':>7}")
     for key, val in list(results.items()):
-        if isinstance(val, dict):
+        if isinstance(val, dict) and "median_ms" in val:
             ratio = val["median_ms"] / unit
             target = targets.get(
                 key, 10.0 if key.startswith("plan_") and key != "plan_fixed_b4" else math.nan
             )
             results[f"ratio_{key}"] = ratio
+            its = iterations.get(key, math.nan)
             print(f"{key:<34}{val['median_ms']:>10.2f}{val['p95_ms']:>9.2f}{val['n']:>5}{ratio:>11.1f}"
-                  f"{target:>8.0f}")  # fmt: skip
+                  f"{target:>8.0f}{its:>7.1f}")  # fmt: skip
     print(f"plan(min_peak_torque) is {results['speedup_min_peak_torque_vs_scan']:.0f}x faster than the scan")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2))
