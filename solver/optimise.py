@@ -95,9 +95,12 @@ class _Nlp:
         # a solve takes ~10 iterations of ~0.1 ms: the deadline is looked at every 4th
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
         self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, settings.ipopt_options(), check_every=4)
-        # the uniform-node stage of a peak objective only locates the peaks (solve_stages)
-        self.coarse = Nlp(f"ffplan_{key.objective.value}_coarse", nlp,
-                          coarse_options(settings.ipopt_options()), check_every=4)  # fmt: skip
+        # the uniform-node stage of a peak objective only locates the peaks (solve_stages); the
+        # integral objective has no such stage
+        self.coarse: Nlp | None = None
+        if key.objective is not Objective.MIN_TORQUE_SQUARED:
+            self.coarse = Nlp(f"ffplan_{key.objective.value}_coarse", nlp,
+                              coarse_options(settings.ipopt_options()), check_every=4)  # fmt: skip
         self.lock = self.nlp.lock
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
 
