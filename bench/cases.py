@@ -12,7 +12,7 @@ from solver import AttitudeWindow, JointConfig
 TABLE1 = solver.System.table1()
 r = math.radians
 
-#: The paper's examples A and B in joint form (method.md).
+#: The paper's examples A and B in joint form (docs/method.md).
 EXAMPLES = {
     "A": (JointConfig(r(-50), r(30), r(60)), JointConfig(0.0, r(-60), r(30))),
     "B": (JointConfig(0.0, r(50), r(40)), JointConfig(0.0, r(80), r(-90))),

@@ -1,6 +1,6 @@
 """The feasibility map: the (b4, θ0_fin) region of single steps, the chosen point and the Δθ0 bounds.
 
-For each w, x(w) = A b4 + B θ0_fin + C is affine (method.md fact 1), so on a w grid the single steps
+For each w, x(w) = A b4 + B θ0_fin + C is affine (docs/method.md fact 1), so on a w grid the single steps
 with |x(w)| <= 1 form a convex polygon. For each θ0_fin on a fine sweep, the feasible b4 form an
 interval (the intersection of one slab per grid point); the polygon is drawn from those intervals. The
 tight bounds and the paper's bounds on Δθ0 are drawn as horizontal lines at θ0_in + bound.

@@ -1,7 +1,7 @@
 """How far cycles turn the base: the largest rotation per cycle and the least number of cycles.
 
 Along any path in (θ1, q2), dθ0 = f1(cos q2) dθ1 + f2(cos q2) dq2 (the momentum equation), and the
-f2 part is exact: it adds the path-independent Δθ02 (method.md fact 3). Write f1(c) = f̄ − h·ĉ with
+f2 part is exact: it adds the path-independent Δθ02 (docs/method.md fact 3). Write f1(c) = f̄ − h·ĉ with
 f̄ the mid-value and h the half-width of f1 over the cosines c ∈ [c_min, c_max] the elbow range allows
 (ĉ ∈ [−1, 1] rescales c). Then for any path whose θ1 travels a total |dθ1|-length L,
 

@@ -1,7 +1,7 @@
 """Multi-cycle manoeuvres: any base attitude, by rectangle cycles in (θ1, q2) and a final approach.
 
 A cycle sweeps θ1 by +Δ with q2 held where cos q2 is smallest, moves the elbow alone to where it is
-largest, sweeps back by −Δ and so turns the base by g·Δ (:mod:`solver.cycle_bounds`; method.md fact 7;
+largest, sweeps back by −Δ and so turns the base by g·Δ (:mod:`solver.cycle_bounds`; docs/method.md fact 7;
 run the other way round for the other sign). After the cycles, θ1 is back at its start; a three-step
 final approach (elbow to q2*, θ1 to the goal with q2 ≡ q2*, elbow to the goal) reaches the goal exactly,
 cos q2* solved in closed form. Every step is a rest-to-rest quintic in time (the segments of

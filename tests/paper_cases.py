@@ -1,6 +1,6 @@
-"""The seed paper's examples A, B, C in joint form (method.md, "Paper values to reproduce").
+"""The seed paper's examples A, B, C in joint form (docs/method.md, "Paper values to reproduce").
 
-Joint-form values reproduce the paper's bounds to 0.1° and its coordinates to 0.01 m (method.md);
+Joint-form values reproduce the paper's bounds to 0.1° and its coordinates to 0.01 m (docs/method.md);
 C's final attitude is the exact extreme f1(1)·45°, computed from the α's of (A.2).
 """
 

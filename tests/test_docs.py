@@ -71,6 +71,19 @@ def test_every_cited_fact_exists() -> None:
     assert not missing, f"cited but not in docs/method.md: {missing}"
 
 
+def test_every_citation_points_into_docs() -> None:
+    """Citations name the file in the repository: "docs/method.md", never a bare "method.md"."""
+    bare = []
+    for folder in CITING:
+        for path in sorted((ROOT / folder).rglob("*.py")) if (ROOT / folder).is_dir() else []:
+            if path == Path(__file__).resolve():
+                continue
+            for lineno, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+                if re.search(r"(?<![/\w])method\.md", line):
+                    bare.append(f"{path.relative_to(ROOT)}:{lineno}")
+    assert not bare, f"bare method.md citations: {bare}"
+
+
 def readme_paths() -> list[str]:
     """Relative link targets and the file paths in inline code of README.md."""
     text = README.read_text(encoding="utf-8")

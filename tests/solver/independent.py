@@ -1,7 +1,7 @@
 """Independent reference computations for the numerical-core tests.
 
 Everything here is written from the seed paper (eqs. 3, 4, 7, 10–12, 16, 23–25, A.2, A.3; Table 1) and from
-``method.md`` (the project's notes on the method), not from the code under test: the coefficients, the
+``docs/method.md`` (the project's notes on the method), not from the code under test: the coefficients, the
 end-effector map, a body-by-body model of the three bodies, the quartic u(w) solved as a 4x4 linear system,
 numerical integrations of the momentum equation and a finite-difference Lagrangian. The only solver objects
 used are the ones that must be driven (``System``, ``JointConfig``, ``Trajectory``).
@@ -60,13 +60,13 @@ class Ref:
         return -(self.alpha2 + self.alpha3 * c2) / self.alpha0
 
     def delta_theta02(self, q2_in: float, q2_fin: float) -> float:
-        """∫ f2(cos q2) dq2 from q2_in to q2_fin (closed form; method.md fact 3)."""
+        """∫ f2(cos q2) dq2 from q2_in to q2_fin (closed form; docs/method.md fact 3)."""
         return -(self.alpha2 * (q2_fin - q2_in) + self.alpha3 * (math.sin(q2_fin) - math.sin(q2_in))) / (
             self.alpha0
         )
 
     def tight(self, d_theta1: float, q2_in: float, q2_fin: float) -> tuple[float, float]:
-        """method.md fact 4: [min, max of f1(±1) Δθ1] + Δθ02."""
+        """docs/method.md fact 4: [min, max of f1(±1) Δθ1] + Δθ02."""
         e1, e2 = self.f1(1.0) * d_theta1, self.f1(-1.0) * d_theta1
         d02 = self.delta_theta02(q2_in, q2_fin)
         return min(e1, e2) + d02, max(e1, e2) + d02
@@ -194,7 +194,7 @@ def x_of_w(ref: Ref, coefficients: FloatArray, w: FloatArray) -> FloatArray:
 def b4_interval_on_grid(
     ref: Ref, start: JointConfig, goal_theta1: float, goal_theta2: float, theta0_fin: float, n: int = 4001
 ) -> tuple[float, float]:
-    """The b4 keeping |x| <= 1 at n grid points of [w_in, w_fin] (x is affine in b4: method.md fact 1).
+    """The b4 keeping |x| <= 1 at n grid points of [w_in, w_fin] (x is affine in b4: docs/method.md fact 1).
 
     Returns (lo, hi); lo > hi means empty. Because the grid is a subset of the segment, an empty grid
     interval proves that no b4 works for this θ0_fin (a non-empty one does not prove the opposite).
@@ -292,7 +292,7 @@ def integrate_base_quadrature(
 
 
 def kinetic_energy(ref: Ref, theta: FloatArray, d_theta: FloatArray) -> FloatArray:
-    """T = ½(α0 θ̇0² + α1 θ̇1² + α2 θ̇2² + 2 α3 cos(θ2 − θ1) θ̇1 θ̇2) (method.md; checked in test_model against
+    """T = ½(α0 θ̇0² + α1 θ̇1² + α2 θ̇2² + 2 α3 cos(θ2 − θ1) θ̇1 θ̇2) (docs/method.md; checked in test_model against
     the body-by-body model)."""
     return np.asarray(
         0.5
@@ -336,7 +336,7 @@ def generalized_forces_fd(ref: Ref, trajectory: Trajectory, t: FloatArray, dt: f
 
 
 # --------------------------------------------------------------------------------------------------
-# The paper's examples (section 4; joint form from method.md, which reproduces the paper's bounds).
+# The paper's examples (section 4; joint form from docs/method.md, which reproduces the paper's bounds).
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""solver.bounds: the paper's bounds (eqs. 12–22) and the tight bounds (method.md fact 4) on Δθ0."""
+"""solver.bounds: the paper's bounds (eqs. 12–22) and the tight bounds (docs/method.md fact 4) on Δθ0."""
 
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ def paper_bounds_reference(ref: Ref, d_theta1: float, q2_in: float, q2_fin: floa
 @pytest.mark.parametrize("name", ["A", "B", "C"])
 def test_joint_form_bounds_reproduce_the_paper(name: str) -> None:
     """Paper section 4: (Δθ1, Δq2) and the Δθ0 bounds (8.9, 91.8)°, (−42.3, 45.2)°, (−50.2, −14.0)°
-    to 0.1°, for the joint-form cases of method.md."""
+    to 0.1°, for the joint-form cases of docs/method.md."""
     case = PAPER_CASES[name]
     s, g = resolve_endpoints(SYS, *paper_endpoints(name))
     b = base_rotation_bounds(SYS, s, g)
@@ -72,7 +72,7 @@ def test_tight_bounds_are_fact4_and_inside_the_papers(name: str) -> None:
         assert b.tight.lo == pytest.approx(b.paper.lo, abs=1e-12)
         assert b.tight.hi == pytest.approx(b.paper.hi, abs=1e-12)
         assert b.tight.lo == pytest.approx(REF.f1(1.0) * deg(45.0), abs=1e-12)
-        assert D(b.tight.lo) == pytest.approx(-50.1774, abs=1e-4)  # method.md
+        assert D(b.tight.lo) == pytest.approx(-50.1774, abs=1e-4)  # docs/method.md
     else:
         assert b.paper.lo < b.tight.lo - deg(1.0)
         assert b.tight.hi < b.paper.hi - deg(1.0)
@@ -84,7 +84,7 @@ def _ee(cfg: tuple[float, float, float, int]) -> EndEffectorConfig:
 
 @pytest.mark.parametrize(("name", "angle_tol", "bound_tol"), [("A", 0.2, 0.15), ("B", 5.0, 2.5)])
 def test_end_effector_form_bounds_are_near_the_papers(name: str, angle_tol: float, bound_tol: float) -> None:
-    """The paper's rounded coordinates give (Δθ1, Δq2) and bounds near the paper's; method.md: case B differs
+    """The paper's rounded coordinates give (Δθ1, Δq2) and bounds near the paper's; docs/method.md: case B differs
     by about 2° because its goal lies near the inner radius, where 0.01 m moves q2 by degrees."""
     case = PAPER_CASES[name]
     s, g = resolve_endpoints(SYS, _ee(case.start_ee), _ee(case.goal_ee))

@@ -3,7 +3,7 @@ against a scan, attitudes as orientations and the switch that restores the refus
 
 The least count is computed here from the reference coefficients (tests/solver/independent.py) and the
 bound of solver/cycle_bounds.py's docstring: with E = Δθ0 − Δθ02 + (α1 + α2)/α0·Δθ1, h = 2 α3/α0 and the
-sweep cap S, n cycles reach |E| <= h (2 n S + |Δθ1|) and no more (method.md fact 7).
+sweep cap S, n cycles reach |E| <= h (2 n S + |Δθ1|) and no more (docs/method.md fact 7).
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ from tests.solver.independent import (
 from tests.solver.test_properties import SETTINGS, valid_systems
 
 REF = reference_coefficients(TABLE1)
-#: Example A (method.md): start (−50°, 30°, 60°), the arm to (−60°, 30°).
+#: Example A (docs/method.md): start (−50°, 30°, 60°), the arm to (−60°, 30°).
 START_A = JointConfig(deg(-50.0), deg(30.0), deg(60.0))
 TORQUE = (5.0, 2.0)
 

@@ -55,7 +55,7 @@ def test_inverse_kinematics_round_trip(elbow: int) -> None:
         assert end_effector(REF, j.theta0, j.theta1, j.theta2) == pytest.approx((cfg.x, cfg.y), abs=1e-11)
 
 
-#: The paper's cases in joint form (method.md) and the paper's rounded coordinates (section 4).
+#: The paper's cases in joint form (docs/method.md) and the paper's rounded coordinates (section 4).
 JOINT_VS_PAPER = [
     ("A start", (-50.0, 30.0, 60.0), (1.26, 1.28)),
     ("A goal", (0.0, -60.0, 30.0), (1.28, -0.29)),
@@ -70,7 +70,7 @@ JOINT_VS_PAPER = [
 def test_joint_form_cases_reproduce_the_papers_coordinates(
     name: str, joint_deg: tuple[float, float, float], paper_xy: tuple[float, float]
 ) -> None:
-    """method.md: the joint-form cases reproduce the paper's coordinates to 0.01 m."""
+    """docs/method.md: the joint-form cases reproduce the paper's coordinates to 0.01 m."""
     x, y = forward_kinematics(SYS, *(deg(a) for a in joint_deg))
     assert abs(float(x) - paper_xy[0]) <= 0.01, name
     assert abs(float(y) - paper_xy[1]) <= 0.01, name

@@ -30,7 +30,7 @@ OTHER_SYSTEMS: list[SystemParams] = [
 
 def test_table1_matches_the_paper() -> None:
     """Paper, section 4 under Table 1: a = 0, b = 0.89 m, c = 0.97 m, R_max = 1.86 m (2 decimals);
-    method.md: R_min = |b − c| = 0.0745 m (the paper's 0.08 m is 0.97 − 0.89 of its rounded values)."""
+    docs/method.md: R_min = |b − c| = 0.0745 m (the paper's 0.08 m is 0.97 − 0.89 of its rounded values)."""
     k = System.table1().coefficients
     assert k.a == 0.0
     assert round(k.b, 2) == 0.89
@@ -105,7 +105,7 @@ def test_coefficients_agree_with_a_multibody_model(params: SystemParams) -> None
 
 @pytest.mark.parametrize("params", [TABLE1, *OTHER_SYSTEMS])
 def test_f1_f2_and_delta_theta02(params: SystemParams) -> None:
-    """f1 (eq. 12), f2 (eq. 16) and the q2 part of the base rotation (method.md fact 3, = ∫ f2 dq2)."""
+    """f1 (eq. 12), f2 (eq. 16) and the q2 part of the base rotation (docs/method.md fact 3, = ∫ f2 dq2)."""
     k = make_system(params).coefficients
     ref = reference_coefficients(params)
     for c2 in np.linspace(-1.0, 1.0, 9):

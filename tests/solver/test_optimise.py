@@ -97,7 +97,7 @@ def test_min_time_matches_scan_and_touches_the_limit(name: str, scans: dict[str,
     result = solver.plan(*CASES[name], objective=Objective.MIN_TIME, limits=Limits(torque=limit))
     assert result.success, result.message
     assert result.plan is not None
-    # Torques scale as 1/T² (method.md fact 5): the shortest duration of each scanned path.
+    # Torques scale as 1/T² (docs/method.md fact 5): the shortest duration of each scanned path.
     best_t = float((DURATION * np.sqrt(scans[name].peak / 1.0)).min())
     assert abs(result.plan.duration - best_t) <= 0.005 * best_t
     assert abs(max(result.plan.peak_torque) - 1.0) <= 0.005

@@ -59,7 +59,7 @@ def test_paper_example_in_joint_form(name: str) -> None:
     case = PAPER_CASES[name]
     start, goal = paper_endpoints(name)
     if name == "C":
-        assert math.degrees(goal.theta0) == pytest.approx(-50.1774, abs=1e-4)  # method.md
+        assert math.degrees(goal.theta0) == pytest.approx(-50.1774, abs=1e-4)  # docs/method.md
     result = plan_single_step(SYS, start, goal, b4=case.b4, duration=10.0, samples=201)
     plan = ok_plan(result)
     assert plan.method is Method.SINGLE_STEP
@@ -155,7 +155,7 @@ def test_paper_example_c_in_end_effector_form() -> None:
 
 
 def test_example_c_with_the_papers_rounded_attitude_is_refused() -> None:
-    """The paper's −50.18° lies 0.003° beyond the reachable extreme f1(1)·45° = −50.1774° (method.md): the
+    """The paper's −50.18° lies 0.003° beyond the reachable extreme f1(1)·45° = −50.1774° (docs/method.md): the
     request is refused as OUTSIDE_BOUNDS with the extreme in the message; nothing is NaN, no solver runs."""
     start, _ = paper_endpoints("C")
     goal = JointConfig(deg(-50.18), deg(45.0), deg(45.0))
@@ -301,7 +301,7 @@ def test_unreachable_goal_is_an_input_error() -> None:
 
 
 def test_x_affine_is_affine() -> None:
-    """method.md fact 1: x(w) = A b4 + B θ0_fin + C; checked against the quartic solved here."""
+    """docs/method.md fact 1: x(w) = A b4 + B θ0_fin + C; checked against the quartic solved here."""
     start, goal = paper_endpoints("B")
     problem = SingleStepProblem(SYS, *resolve_endpoints(SYS, start, goal))
     omega = np.linspace(0.0, goal.theta1 - start.theta1, 50)
