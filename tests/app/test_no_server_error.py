@@ -69,10 +69,18 @@ def plan_requests(draw: st.DrawFn) -> dict[str, Any]:
     if objective == "fixed_b4":
         body["b4"] = draw(st.one_of(st.just(0.0), st.floats(-100, 100), st.floats(-1e9, 1e9)))
     if objective == "min_time" or draw(st.booleans()):
-        pair = st.lists(st.floats(1e-3, 1e3), min_size=2, max_size=2)
+        # Limits over the whole range the schema allows, its ends included (issue 11, item 1: a torque
+        # limit of 1e-160 overflowed before the schema bounded it).
+        limit = st.one_of(
+            st.floats(1e-3, 1e3),
+            st.sampled_from([1e-6, 1e6]),
+            st.floats(-6, 6).map(lambda e: 10.0**e),
+        )
+        pair = st.lists(limit, min_size=2, max_size=2)
         body["limits"] = {"torque_nm": draw(pair)}
         if draw(st.booleans()):
-            body["limits"]["joint_rate_deg_s"] = draw(pair)
+            rate = st.one_of(st.floats(1e-3, 1e3), st.sampled_from([6e-5, 5.7e4]))
+            body["limits"]["joint_rate_deg_s"] = draw(st.lists(rate, min_size=2, max_size=2))
     return body
 
 
