@@ -292,8 +292,8 @@ def integrate_base_quadrature(
 
 
 def kinetic_energy(ref: Ref, theta: FloatArray, d_theta: FloatArray) -> FloatArray:
-    """T = ½(α0 θ̇0² + α1 θ̇1² + α2 θ̇2² + 2 α3 cos(θ2 − θ1) θ̇1 θ̇2) (docs/method.md; checked in test_model against
-    the body-by-body model)."""
+    """T = ½(α0 θ̇0² + α1 θ̇1² + α2 θ̇2² + 2 α3 cos(θ2 − θ1) θ̇1 θ̇2) (docs/method.md; checked in test_model
+    against the body-by-body model)."""
     return np.asarray(
         0.5
         * (

@@ -84,8 +84,8 @@ def _ee(cfg: tuple[float, float, float, int]) -> EndEffectorConfig:
 
 @pytest.mark.parametrize(("name", "angle_tol", "bound_tol"), [("A", 0.2, 0.15), ("B", 5.0, 2.5)])
 def test_end_effector_form_bounds_are_near_the_papers(name: str, angle_tol: float, bound_tol: float) -> None:
-    """The paper's rounded coordinates give (Δθ1, Δq2) and bounds near the paper's; docs/method.md: case B differs
-    by about 2° because its goal lies near the inner radius, where 0.01 m moves q2 by degrees."""
+    """The paper's rounded coordinates give (Δθ1, Δq2) and bounds near the paper's; docs/method.md: case B
+    differs by about 2° because its goal lies near the inner radius, where 0.01 m moves q2 by degrees."""
     case = PAPER_CASES[name]
     s, g = resolve_endpoints(SYS, _ee(case.start_ee), _ee(case.goal_ee))
     b = base_rotation_bounds(SYS, s, g)

@@ -1,5 +1,5 @@
-"""solver.certify: the exact range of x(w) (docs/method.md fact 2), compared with dense evaluations of the quartic
-solved independently here, including a violation that a coarse grid misses."""
+"""solver.certify: the exact range of x(w) (docs/method.md fact 2), compared with dense evaluations of the
+quartic solved independently here, including a violation that a coarse grid misses."""
 
 from __future__ import annotations
 

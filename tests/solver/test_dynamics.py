@@ -1,5 +1,5 @@
-"""Joint torques (docs/method.md fact 5) checked against the Euler–Lagrange equations by finite differences, the
-momentum of the sampled motions, and time scaling (paper section 4: the duration changes torques, not
+"""Joint torques (docs/method.md fact 5) checked against the Euler–Lagrange equations by finite differences,
+the momentum of the sampled motions, and time scaling (paper section 4: the duration changes torques, not
 the path)."""
 
 from __future__ import annotations
@@ -99,7 +99,8 @@ def test_time_scaling(k: float, case: str) -> None:
 
 
 def test_minimum_duration_under_a_torque_limit() -> None:
-    """docs/method.md fact 5: under a torque limit L, duration T·sqrt(peak/L) makes the peak torque equal L."""
+    """docs/method.md fact 5: under a torque limit L, duration T·sqrt(peak/L) makes the peak torque
+    equal L."""
     start, goal = paper_endpoints("A")
     p = ok_plan(plan_single_step(SYS, start, goal, b4=-15.0, duration=10.0))
     limit = 0.5 * max(p.peak_torque)

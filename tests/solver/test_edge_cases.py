@@ -70,7 +70,8 @@ def _config(spec: dict[str, Any], theta0: float | None = None) -> Configuration:
 
 
 def _goal(case: dict[str, Any], start: Configuration, params: SystemParams) -> Configuration:
-    """The goal; a "tight.lo"/"tight.hi" attitude is computed from docs/method.md fact 4 (joint-form start)."""
+    """The goal; a "tight.lo"/"tight.hi" attitude is computed from docs/method.md fact 4 (joint-form
+    start)."""
     spec = case["goal"]
     token = spec.get("joint_deg", [None])[0]
     if not (isinstance(token, str) and token.startswith("tight")):

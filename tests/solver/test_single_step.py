@@ -155,8 +155,9 @@ def test_paper_example_c_in_end_effector_form() -> None:
 
 
 def test_example_c_with_the_papers_rounded_attitude_is_refused() -> None:
-    """The paper's −50.18° lies 0.003° beyond the reachable extreme f1(1)·45° = −50.1774° (docs/method.md): the
-    request is refused as OUTSIDE_BOUNDS with the extreme in the message; nothing is NaN, no solver runs."""
+    """The paper's −50.18° lies 0.003° beyond the reachable extreme f1(1)·45° = −50.1774° (docs/method.md):
+    the request is refused as OUTSIDE_BOUNDS with the extreme in the message; nothing is NaN, no solver
+    runs."""
     start, _ = paper_endpoints("C")
     goal = JointConfig(deg(-50.18), deg(45.0), deg(45.0))
     for result in (plan_single_step(SYS, start, goal, b4=0.0), plan_three_step(SYS, start, goal)):

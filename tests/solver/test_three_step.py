@@ -1,4 +1,5 @@
-"""solver.plan_three_step: reaching every Δθ0 in the tight bounds, including their ends (docs/method.md fact 4)."""
+"""solver.plan_three_step: reaching every Δθ0 in the tight bounds, including their ends
+(docs/method.md fact 4)."""
 
 from __future__ import annotations
 
