@@ -294,7 +294,7 @@ class PlanningProblem:
         """Turn a plan that breaks the given limits into :attr:`PlanStatus.LIMITS_INFEASIBLE`."""
         if not result.success or result.plan is None:
             return result
-        broken = self.limits_broken(result.plan.peak_torque, result.plan.peak_joint_rate)
+        broken = self.limits.broken_by(result.plan.peak_torque, result.plan.peak_joint_rate)
         if not broken:
             return result
         return PlanResult(
@@ -305,23 +305,6 @@ class PlanningProblem:
             result.certificate,
             result.solver,
         )
-
-    def limits_broken(self, peak_torque: tuple[float, float], peak_rate: tuple[float, float]) -> str:
-        """A description of the limits the peaks break (relative tolerance 1e-6), or ''."""
-        out = []
-        if self.limits.torque is not None:
-            for i in range(2):
-                if peak_torque[i] > self.limits.torque[i] * (1.0 + 1e-6):
-                    out.append(
-                        f"peak |τ{i + 1}| = {peak_torque[i]:.6g} N m > {self.limits.torque[i]:.6g} N m"
-                    )
-        if self.limits.joint_rate is not None:
-            for i in range(2):
-                if peak_rate[i] > self.limits.joint_rate[i] * (1.0 + 1e-6):
-                    out.append(
-                        f"peak |q̇{i + 1}| = {peak_rate[i]:.6g} rad/s > {self.limits.joint_rate[i]:.6g} rad/s"
-                    )
-        return "; ".join(out)
 
 
 def _timeout(bounds: BaseRotationBounds) -> PlanResult:

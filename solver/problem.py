@@ -45,6 +45,20 @@ class Limits:
         rate = check_pair("limits.joint_rate", self.joint_rate, RATE_RANGE, "rad/s")
         object.__setattr__(self, "joint_rate", rate)
 
+    def broken_by(self, peak_torque: tuple[float, float], peak_rate: tuple[float, float]) -> str:
+        """A description of the limits these peaks break (relative tolerance 1e-6), or ''."""
+        out = []
+        for symbol, limit, peaks, unit in (
+            ("τ", self.torque, peak_torque, "N m"),
+            ("q̇", self.joint_rate, peak_rate, "rad/s"),
+        ):
+            if limit is None:
+                continue
+            for i in range(2):
+                if peaks[i] > limit[i] * (1.0 + 1e-6):
+                    out.append(f"peak |{symbol}{i + 1}| = {peaks[i]:.6g} {unit} > {limit[i]:.6g} {unit}")
+        return "; ".join(out)
+
 
 @dataclass(frozen=True)
 class AttitudeWindow:
