@@ -38,7 +38,7 @@ from solver.problem import Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory, peak_of
 from solver.single_step import exact_cos_range
-from solver.three_step import StepStats
+from solver.three_step import STEP_TOL, StepStats, three_unit_steps
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -51,8 +51,6 @@ __all__ = [
     "refined_multi_step",
 ]
 
-#: Steps whose q2 or θ1 change is below this [rad] are left out.
-STEP_TOL = 1e-12
 #: How close [rad] the final attitude must come to the target for the plan to be returned.
 REACH_TOL = 1e-9
 #: The most cycles one plan may hold (a request needing more is refused, not planned slowly).
@@ -143,7 +141,6 @@ def _final_approach(
     d1 = goal.theta1 - mid.theta1
     q2_goal = goal.q2
     rest = goal.theta0 - mid.theta0 - k.delta_theta02(q2_mid, q2_goal)
-    steps: list[Segment] = []
     c_min, c_max = rng.cos_range
     if abs(d1) <= STEP_TOL:
         if abs(rest) > REACH_TOL:
@@ -164,16 +161,7 @@ def _final_approach(
             mag = math.acos(c)
             cands = [q for q in {mag, -mag} if rng.q2_lo - 1e-12 <= q <= rng.q2_hi + 1e-12]
         q_star = min(cands, key=lambda q: abs(q - q2_mid) + abs(q2_goal - q))
-    theta0 = mid.theta0
-    if abs(q_star - q2_mid) > STEP_TOL:
-        steps.append(ElbowSegment(k, theta0, mid.theta1, q2_mid, q_star, 1.0))
-        theta0 = steps[-1].theta0_end
-    if abs(d1) > STEP_TOL:
-        steps.append(LockedElbowSegment(k, theta0, mid.theta1, d1, q_star, 1.0))
-        theta0 = steps[-1].theta0_end
-    if abs(q2_goal - q_star) > STEP_TOL:
-        steps.append(ElbowSegment(k, theta0, goal.theta1, q_star, q2_goal, 1.0))
-    return steps
+    return three_unit_steps(k, mid.theta0, (mid.theta1, goal.theta1), q2_mid, q_star, q2_goal)
 
 
 def _simpson_weights(n: int) -> FloatArray:

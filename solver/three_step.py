@@ -19,7 +19,7 @@ from scipy.optimize import minimize_scalar
 from solver.bounds import BaseRotationBounds
 from solver.certificate import Certificate
 from solver.kinematics import JointConfig
-from solver.model import System
+from solver.model import Coefficients, System
 from solver.objectives import criterion, split_durations
 from solver.problem import AttitudeWindow, Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
@@ -35,7 +35,7 @@ __all__ = [
 ]
 
 #: Steps whose q2 or θ1 change is below this [rad] are left out.
-STEP_TOL = 1e-12
+STEP_TOL = ROTATION_TOL
 
 
 def cos_q2_star(system: System, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> float:
@@ -56,6 +56,28 @@ def q2_star_candidates(start: JointConfig, goal: JointConfig, c_star: float) -> 
     return sorted(cands, key=lambda q: (abs(q - q2_in) + abs(q2_fin - q), -q * (q2_in + q2_fin)))
 
 
+def three_unit_steps(
+    k: Coefficients,
+    theta0: float,
+    theta1: tuple[float, float],
+    q2_start: float,
+    q2_star: float,
+    q2_end: float,
+) -> list[Segment]:
+    """Elbow q2_start → q2*, θ1 from ``theta1[0]`` to ``theta1[1]`` with q2 ≡ q2*, elbow q2* → q2_end,
+    each at unit duration from base attitude ``theta0``; steps that would not move are left out."""
+    steps: list[Segment] = []
+    if abs(q2_star - q2_start) > STEP_TOL:
+        steps.append(ElbowSegment(k, theta0, theta1[0], q2_start, q2_star, 1.0))
+        theta0 = steps[-1].theta0_end
+    if abs(theta1[1] - theta1[0]) > STEP_TOL:
+        steps.append(LockedElbowSegment(k, theta0, theta1[0], theta1[1] - theta1[0], q2_star, 1.0))
+        theta0 = steps[-1].theta0_end
+    if abs(q2_end - q2_star) > STEP_TOL:
+        steps.append(ElbowSegment(k, theta0, theta1[1], q2_star, q2_end, 1.0))
+    return steps
+
+
 @dataclass(frozen=True)
 class StepStats:
     """A step's peaks at unit duration: |τ1|, |τ2| [N m], |q̇1|, |q̇2| [rad/s], and ∫(τ1² + τ2²) dt."""
@@ -74,20 +96,10 @@ class ThreeStepManoeuvre:
         self.goal = goal
         self.q2_star = q2_star
         k = system.coefficients
-        q2_in, q2_fin = start.q2, goal.q2
-        d_theta1 = goal.theta1 - start.theta1
-        steps: list[Segment] = []
-        theta0 = start.theta0
-        if abs(q2_star - q2_in) > STEP_TOL:
-            steps.append(ElbowSegment(k, theta0, start.theta1, q2_in, q2_star, 1.0))
-            theta0 = steps[-1].theta0_end
-        if abs(d_theta1) > ROTATION_TOL:
-            steps.append(LockedElbowSegment(k, theta0, start.theta1, d_theta1, q2_star, 1.0))
-            theta0 = steps[-1].theta0_end
-        if abs(q2_fin - q2_star) > STEP_TOL:
-            steps.append(ElbowSegment(k, theta0, goal.theta1, q2_star, q2_fin, 1.0))
+        q2_in = start.q2
+        steps = three_unit_steps(k, start.theta0, (start.theta1, goal.theta1), q2_in, q2_star, goal.q2)
         if not steps:  # start and goal coincide: hold still
-            steps.append(ElbowSegment(k, theta0, start.theta1, q2_in, q2_in, 1.0))
+            steps.append(ElbowSegment(k, start.theta0, start.theta1, q2_in, q2_in, 1.0))
         self.unit_steps = tuple(steps)
         self.stats = tuple(_unit_stats(seg) for seg in self.unit_steps)
 
