@@ -20,6 +20,7 @@ from figures import FigureKind, pixel_size
 from schemas import FeasibilityResponse, PlanResponse
 from schemas.examples import PLAN_EXAMPLES
 from tests.app.conftest import free_port
+from tests.cli_helpers import summary_row, write_json
 
 FFPLAN = Path(sys.executable).parent / "ffplan"
 
@@ -34,30 +35,19 @@ def ffplan(*args: str, cwd: Path | None = None, stdin: str | None = None) -> sub
     )
 
 
-def _write(path: Path, body: object) -> Path:
-    path.write_text(json.dumps(body), encoding="utf-8")
-    return path
-
-
-def _row(stdout: str, key: str) -> str:
-    match = re.search(rf"^{re.escape(key)}\s+(.+)$", stdout, re.MULTILINE)
-    assert match, f"no {key!r} row in:\n{stdout}"
-    return match.group(1)
-
-
 def test_example_a_prints_b4_final_attitude_and_peak_torques(tmp_path: Path) -> None:
     run = ffplan("example", "A", "--figures", str(tmp_path / "figs"))
     assert run.returncode == 0, run.stderr
     out = run.stdout
-    b4 = float(_row(out, "b4"))
+    b4 = float(summary_row(out, "b4"))
     if A_BODY.get("objective") == "fixed_b4":
         assert b4 == A_BODY["b4"]
-    assert _row(out, "θ0_fin").startswith("0.000°")
-    assert "Δθ0 50.000°" in _row(out, "θ0_fin")
-    torque = re.fullmatch(r"\|τ1\| = ([\d.]+) N m, \|τ2\| = ([\d.]+) N m", _row(out, "peak torque"))
+    assert summary_row(out, "θ0_fin").startswith("0.000°")
+    assert "Δθ0 50.000°" in summary_row(out, "θ0_fin")
+    torque = re.fullmatch(r"\|τ1\| = ([\d.]+) N m, \|τ2\| = ([\d.]+) N m", summary_row(out, "peak torque"))
     assert torque and float(torque.group(1)) > 0 and float(torque.group(2)) > 0
-    assert _row(out, "method") == "single_step"
-    assert "|x| <= 1 holds" in _row(out, "certificate")
+    assert summary_row(out, "method") == "single_step"
+    assert "|x| <= 1 holds" in summary_row(out, "certificate")
     assert len(out.splitlines()) <= 24, "the summary fits one screen"
     # --figures wrote every kind, as PNGs of the figure's size.
     for kind in FigureKind:
@@ -65,11 +55,11 @@ def test_example_a_prints_b4_final_attitude_and_peak_torques(tmp_path: Path) -> 
         assert path.stat().st_size > 5000, path
         with Image.open(path) as image:
             assert image.size == pixel_size(kind)
-    assert str(tmp_path / "figs" / "snapshots.png") in _row(out, "figures")
+    assert str(tmp_path / "figs" / "snapshots.png") in summary_row(out, "figures")
 
 
 def test_plan_writes_the_service_answer_and_svg_figures(tmp_path: Path) -> None:
-    request = _write(tmp_path / "b.json", PLAN_EXAMPLES["B"]["value"])
+    request = write_json(tmp_path / "b.json", PLAN_EXAMPLES["B"]["value"])
     run = ffplan(
         "plan",
         str(request),
@@ -107,7 +97,7 @@ def test_plan_writes_the_service_answer_and_svg_figures(tmp_path: Path) -> None:
     ids=["negative-duration", "string-angle", "unreachable", "unknown-field"],
 )
 def test_bad_input_exits_2_naming_the_field(tmp_path: Path, body: dict[str, Any], where: str) -> None:
-    run = ffplan("plan", str(_write(tmp_path / "bad.json", body)))
+    run = ffplan("plan", str(write_json(tmp_path / "bad.json", body)))
     assert run.returncode == 2, (run.stdout, run.stderr)
     assert where in run.stderr
     assert run.stdout == ""
@@ -125,7 +115,7 @@ def test_unreadable_and_malformed_files_exit_2(tmp_path: Path) -> None:
 
 def test_refused_plan_exits_1_with_the_reason(tmp_path: Path) -> None:
     body = {**A_BODY, "goal": {**A_BODY["goal"], "theta0_deg": 120.0}, "allow_cycles": False}
-    run = ffplan("plan", str(_write(tmp_path / "far.json", body)))
+    run = ffplan("plan", str(write_json(tmp_path / "far.json", body)))
     assert run.returncode == 1
     assert "outside_physical_bounds" in run.stderr and "tight bound" in run.stderr
 
@@ -134,9 +124,9 @@ def test_feasibility_prints_the_bounds_and_verdict(tmp_path: Path) -> None:
     body = {"start": A_BODY["start"], "goal": A_BODY["goal"]}
     run = ffplan("feasibility", "-", "--out", str(tmp_path / "report.json"), stdin=json.dumps(body))
     assert run.returncode == 0, run.stderr
-    assert _row(run.stdout, "verdict") == "single_step"
-    assert _row(run.stdout, "tight bounds") == "[13.65°, 86.03°]"
-    assert _row(run.stdout, "paper bounds") == "[8.96°, 91.79°]"
+    assert summary_row(run.stdout, "verdict") == "single_step"
+    assert summary_row(run.stdout, "tight bounds") == "[13.65°, 86.03°]"
+    assert summary_row(run.stdout, "paper bounds") == "[8.96°, 91.79°]"
     report = FeasibilityResponse.model_validate_json((tmp_path / "report.json").read_text(encoding="utf-8"))
     assert report.within_bounds
 

@@ -14,7 +14,8 @@ import pytest
 import solver
 from schemas.examples import PLAN_EXAMPLES
 from tests.app.reference import assert_plan_matches, joint
-from tests.app.test_cli import _row, _write, ffplan
+from tests.app.test_cli import ffplan
+from tests.cli_helpers import summary_row, write_json
 
 A: dict[str, Any] = PLAN_EXAMPLES["A_min_peak_torque"]["value"]
 PROBLEM = "application/problem+json"
@@ -153,18 +154,19 @@ def test_cli_summarises_a_multi_step_plan_and_report(tmp_path: Path) -> None:
     """ffplan plan / feasibility on a goal 350° away: the step counts, the cycles with their rotations,
     the verdict multi_step with the count needed; --out holds the whole plan."""
     body = body_a(300.0)
-    path = _write(tmp_path / "far.json", body)
+    path = write_json(tmp_path / "far.json", body)
     run = ffplan("plan", str(path), "--out", str(tmp_path / "plan.json"))
     assert run.returncode == 0, run.stderr
     plan = json.loads((tmp_path / "plan.json").read_text(encoding="utf-8"))
-    assert _row(run.stdout, "method") == "multi_step"
-    assert _row(run.stdout, "steps").startswith(f"{len(plan['segments'])}: ")
+    assert summary_row(run.stdout, "method") == "multi_step"
+    assert summary_row(run.stdout, "steps").startswith(f"{len(plan['segments'])}: ")
     rotations = ", ".join(f"{r:.2f}°" for r in plan["cycle_rotation_deg"])
-    assert _row(run.stdout, "cycles") == f"{plan['cycles']}, turning the base by {rotations}"
+    assert summary_row(run.stdout, "cycles") == f"{plan['cycles']}, turning the base by {rotations}"
     report = ffplan("feasibility", "-", stdin=json.dumps({"start": body["start"], "goal": body["goal"]}))
     assert report.returncode == 0, report.stderr
-    assert _row(report.stdout, "verdict") == "multi_step"
-    assert _row(report.stdout, "cycles").startswith(f"{plan['cycles']} needed (at most 144.76° per cycle")
+    assert summary_row(report.stdout, "verdict") == "multi_step"
+    cycles_row = summary_row(report.stdout, "cycles")
+    assert cycles_row.startswith(f"{plan['cycles']} needed (at most 144.76° per cycle")
 
 
 def test_figures_of_a_multi_step_plan(client: httpx.Client) -> None:

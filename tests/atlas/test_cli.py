@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import re
 import subprocess
 import sys
@@ -20,6 +19,7 @@ from atlas import build_cases, load
 from figures import ImageFormat, render
 from figures.atlas import atlas_figure
 from tests.atlas.conftest import FEASIBILITY_SPEC, PLAN_SPEC, spec_of
+from tests.cli_helpers import summary_row, write_json
 
 FFPLAN = Path(sys.executable).parent / "ffplan"
 
@@ -30,32 +30,21 @@ def ffplan(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([str(FFPLAN), *args], capture_output=True, text=True, timeout=300, check=False)
 
 
-def _write(path: Path, body: dict[str, Any]) -> Path:
-    path.write_text(json.dumps(body), encoding="utf-8")
-    return path
-
-
-def _row(stdout: str, key: str) -> str:
-    match = re.search(rf"^{re.escape(key)}\s+(.+)$", stdout, re.MULTILINE)
-    assert match, f"no {key!r} row in:\n{stdout}"
-    return match.group(1)
-
-
 def test_atlas_on_an_existing_scheduler_with_its_figure(
     client: Client, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    spec = _write(tmp_path / "spec.json", FEASIBILITY_SPEC)
+    spec = write_json(tmp_path / "spec.json", FEASIBILITY_SPEC)
     out, figure = tmp_path / "atlas", tmp_path / "atlas.png"
     address = str(client.scheduler_info()["address"])
     run = ffplan("atlas", str(spec), "--out", str(out), "--scheduler", address, "--figure", str(figure))
     assert run.returncode == 0, run.stderr
     cases = build_cases(spec_of(FEASIBILITY_SPEC))
-    assert _row(run.stdout, "cases") == f"{cases.count} in {cases.chunks} chunks"
-    assert _row(run.stdout, "chunks") == f"{cases.chunks} run, 0 already written (skipped)"
-    verdicts = dict(re.findall(r"(\w+) (\d+)", _row(run.stdout, "verdicts")))
+    assert summary_row(run.stdout, "cases") == f"{cases.count} in {cases.chunks} chunks"
+    assert summary_row(run.stdout, "chunks") == f"{cases.chunks} run, 0 already written (skipped)"
+    verdicts = dict(re.findall(r"(\w+) (\d+)", summary_row(run.stdout, "verdicts")))
     frame = load(out)
     assert {k: int(v) for k, v in verdicts.items()} == frame["verdict"].value_counts().to_dict()
-    assert re.fullmatch(r"[\d.]+ cases/s \(\d+ cases computed\)", _row(run.stdout, "rate"))
+    assert re.fullmatch(r"[\d.]+ cases/s \(\d+ cases computed\)", summary_row(run.stdout, "rate"))
     assert f"{cases.count}/{cases.count} cases" in run.stderr and "cases/s" in run.stderr
     with Image.open(figure) as image:
         assert image.size == (720, 600)
@@ -70,18 +59,18 @@ def test_atlas_on_an_existing_scheduler_with_its_figure(
     assert render(fig, ImageFormat.SVG).startswith(b"<?xml")
     assert main(["atlas", str(spec), "--out", str(out), "--scheduler", address]) == 0
     rerun = capsys.readouterr().out
-    assert _row(rerun, "chunks") == f"0 run, {cases.chunks} already written (skipped)"
+    assert summary_row(rerun, "chunks") == f"0 run, {cases.chunks} already written (skipped)"
 
 
 def test_atlas_on_a_local_cluster_of_plans(tmp_path: Path) -> None:
-    spec = _write(tmp_path / "plan.json", PLAN_SPEC)
+    spec = write_json(tmp_path / "plan.json", PLAN_SPEC)
     figure = tmp_path / "torque.svg"
     run = ffplan(
         "atlas", str(spec), "--out", str(tmp_path / "out"), "--workers", "1", "--figure", str(figure)
     )
     assert run.returncode == 0, run.stderr
-    assert _row(run.stdout, "cases") == "8 in 3 chunks"
-    assert "ok" in _row(run.stdout, "statuses")
+    assert summary_row(run.stdout, "cases") == "8 in 3 chunks"
+    assert "ok" in summary_row(run.stdout, "statuses")
     assert figure.read_bytes().startswith(b"<?xml")
     assert len(load(tmp_path / "out")) == 8
 
@@ -100,7 +89,7 @@ def test_bad_specs_and_options_exit_2_before_any_work(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], body: dict[str, Any], extra: list[str], message: str
 ) -> None:
     # In process (the console script's own entry point), so that no cluster could hide in a subprocess.
-    spec = _write(tmp_path / "spec.json", body)
+    spec = write_json(tmp_path / "spec.json", body)
     assert main(["atlas", str(spec), "--out", str(tmp_path / "out"), *extra]) == 2
     captured = capsys.readouterr()
     assert message in captured.err and captured.err.startswith("ffplan: error:")
