@@ -18,6 +18,7 @@ from solver.cycles import plan_multi_step, plan_orientation, refine_intervals, r
 from solver.errors import InputError
 from solver.families import FamilyShape, PaperFamily, build_family_plan, optimise_family
 from solver.feasibility import SingleStepRange, single_step_range
+from solver.joint_limits import limit_margins, x_band
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
 from solver.nlp import expired
@@ -29,7 +30,7 @@ from solver.result import Method, PlanResult, PlanStatus, Refinement
 from solver.segments import Trajectory
 from solver.single_step import SingleStepProblem
 from solver.three_step import plan_three_step_optimised
-from solver.validation import check_request
+from solver.validation import check_ranges, check_request
 
 __all__ = ["PlanningProblem", "plan", "plan_single_step", "plan_three_step"]
 
@@ -100,6 +101,8 @@ class PlanningProblem:
         checked between stages (and stops every solve): when it passes the answer is SOLVER_TIMEOUT."""
         self.validate()
         start, goal = resolve_endpoints(self.system, self.start, self.goal)
+        fixed = self.goal_attitude is None and self.attitude is Attitude.ANGLE
+        check_ranges(self.system, self.limits, start, goal, goal_theta0=fixed)
         if self.attitude is Attitude.ORIENTATION:
             rng = CycleRange.for_start(start, self.max_sweep)
             plain = replace(self, start=start, attitude=Attitude.ANGLE)
@@ -216,7 +219,7 @@ class PlanningProblem:
         )
 
     def _single_step(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
-        problem = SingleStepProblem(self.system, start, goal)
+        problem = SingleStepProblem(self.system, start, goal, x_band(self.system, self.limits))
         structure = problem.structure()
         if not structure.ok:
             return PlanResult(structure.status, f"{structure.status.message} ({structure.detail})", bounds)
@@ -291,10 +294,16 @@ class PlanningProblem:
         }
 
     def _check_limits(self, result: PlanResult) -> PlanResult:
-        """Turn a plan that breaks the given limits into :attr:`PlanStatus.LIMITS_INFEASIBLE`."""
+        """Turn a plan that breaks the given limits into :attr:`PlanStatus.LIMITS_INFEASIBLE`; a plan
+        that keeps them gets its margins to the joint ranges and the keep-out circle."""
         if not result.success or result.plan is None:
             return result
-        broken = self.limits.broken_by(result.plan.peak_torque, result.plan.peak_joint_rate)
+        plan = result.plan
+        broken = self.limits.broken_by(plan.peak_torque, plan.peak_joint_rate)
+        if self.limits.has_ranges:
+            margins = limit_margins(self.system, self.limits, plan.trajectory, plan.certificate)
+            broken = "; ".join(b for b in (broken, margins.broken(self.limits)) if b)
+            result = replace(result, plan=replace(plan, margins=margins))
         if not broken:
             return result
         return PlanResult(

@@ -9,7 +9,7 @@ from typing import Any
 
 from solver.errors import InputError
 from solver.nlp import ipopt_options
-from solver.validation import check_pair
+from solver.validation import check_pair, check_range
 
 __all__ = ["AttitudeWindow", "Limits", "Objective", "SolverSettings", "ipopt_options"]
 
@@ -31,19 +31,51 @@ RATE_RANGE = (1e-6, 1e3)
 
 @dataclass(frozen=True)
 class Limits:
-    """Actuator limits: ``torque`` (|τ1|, |τ2|) [N m] and ``joint_rate`` (|q̇1|, |q̇2|) [rad/s].
+    """Actuator limits and the arm's ranges; None everywhere: unlimited.
 
-    ``min_time`` needs ``torque``; for the other objectives a limit makes the plan fail
+    ``torque`` (|τ1|, |τ2|) [N m] and ``joint_rate`` (|q̇1|, |q̇2|) [rad/s]: ``min_time`` needs
+    ``torque``; for the other objectives a limit makes the plan fail
     (:attr:`~solver.result.PlanStatus.LIMITS_INFEASIBLE`) when the optimum breaks it.
+    ``q1`` and ``q2`` [rad]: [lo, hi] ranges of the shoulder q1 = θ1 − θ0 and the elbow q2 = θ2 − θ1 (a
+    q2 range lies on one elbow branch, inside [0, π] or [−π, 0]); ``keep_out_radius`` [m]: the elbow
+    and the end effector stay at least this far from the base CM (:mod:`solver.joint_limits`).
     """
 
     torque: tuple[float, float] | None = None
     joint_rate: tuple[float, float] | None = None
+    q1: tuple[float, float] | None = None
+    q2: tuple[float, float] | None = None
+    keep_out_radius: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "torque", check_pair("limits.torque", self.torque, TORQUE_RANGE, "N m"))
         rate = check_pair("limits.joint_rate", self.joint_rate, RATE_RANGE, "rad/s")
         object.__setattr__(self, "joint_rate", rate)
+        object.__setattr__(self, "q1", check_range("limits.q1", self.q1))
+        q2 = check_range("limits.q2", self.q2, (-math.pi, math.pi))
+        if q2 is not None and q2[0] < 0.0 < q2[1]:
+            rule = "must lie on one elbow branch: inside [0, π] (elbow +1) or [−π, 0] (elbow −1)"
+            raise InputError("limits.q2", q2, rule)
+        object.__setattr__(self, "q2", q2)
+        r = self.keep_out_radius
+        if r is not None:
+            if isinstance(r, bool) or not isinstance(r, int | float) or not math.isfinite(r):
+                raise InputError("limits.keep_out_radius", r, "must be a finite number of metres")
+            if r < 0.0:
+                raise InputError("limits.keep_out_radius", r, "must be >= 0 m")
+            object.__setattr__(self, "keep_out_radius", float(r))
+
+    @property
+    def has_ranges(self) -> bool:
+        """True when a q1 or q2 range or a keep-out radius is given."""
+        return self.q1 is not None or self.q2 is not None or self.keep_out_radius is not None
+
+    @property
+    def elbow_branch(self) -> int | None:
+        """The elbow branch (+1: q2 >= 0, −1: q2 <= 0) a q2 range fixes, or None."""
+        if self.q2 is None:
+            return None
+        return 1 if self.q2[0] >= 0.0 else -1
 
     def broken_by(self, peak_torque: tuple[float, float], peak_rate: tuple[float, float]) -> str:
         """A description of the limits these peaks break (relative tolerance 1e-6), or ''."""

@@ -8,6 +8,7 @@ from enum import Enum
 
 from solver.bounds import BaseRotationBounds
 from solver.certificate import Certificate
+from solver.joint_limits import LimitMargins
 from solver.kinematics import JointConfig
 from solver.motion import Motion
 from solver.segments import Trajectory
@@ -48,7 +49,8 @@ _MESSAGES = {
     PlanStatus.NO_ARM_ROTATION: "θ1 does not change, so w = θ1 cannot parametrise a single step; "
     "a three-step manoeuvre (elbow motion only) is needed",
     PlanStatus.NO_SINGLE_STEP_SOLUTION: "no single smooth step satisfies |x(w)| <= 1 for this request",
-    PlanStatus.LIMITS_INFEASIBLE: "the manoeuvre cannot meet the given torque or rate limits",
+    PlanStatus.LIMITS_INFEASIBLE: "the manoeuvre cannot meet the given limits (torque, rate, joint ranges "
+    "or keep-out zone)",
     PlanStatus.SOLVER_FAILED: "the numerical solver failed to find a solution",
     PlanStatus.SOLVER_TIMEOUT: "the numerical solver ran out of time (its time limit or the request's "
     "deadline)",
@@ -99,7 +101,8 @@ class Plan:
     ``b4`` and ``coefficients`` ([b4, b3, b2, b1, b0] of u(w), w in rad) describe a quartic single step
     and are empty for plans without one. ``cycle_rotations`` [rad] gives the base rotation of each cycle
     of a multi-step plan (empty otherwise). ``certificate`` is the exact range of x = cos q2 over the
-    whole motion.
+    whole motion. ``margins``: the smallest distance to each joint range and to the keep-out circle
+    (fields None where the request gave no such limit).
     """
 
     method: Method
@@ -113,6 +116,7 @@ class Plan:
     b4: float | None = None
     coefficients: tuple[float, ...] = ()
     cycle_rotations: tuple[float, ...] = ()
+    margins: LimitMargins = field(default_factory=LimitMargins)
 
     @property
     def cycles(self) -> int:

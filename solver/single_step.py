@@ -16,6 +16,7 @@ import numpy.typing as npt
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval
 from solver.certificate import SINGULAR_TOL, Certificate, certify
+from solver.joint_limits import XBand
 from solver.kinematics import JointConfig
 from solver.model import System
 from solver.polynomial import QuarticPath
@@ -56,11 +57,15 @@ class SingleStepProblem:
     """A single step between fixed (θ1, q2) endpoints; b4 and θ0_fin are the free parameters.
 
     ``start`` and ``goal`` are joint-form endpoints as returned by
-    :func:`~solver.kinematics.resolve_endpoints`; the goal's θ0 is not used.
+    :func:`~solver.kinematics.resolve_endpoints`; the goal's θ0 is not used. ``band`` is the range of
+    x = cos q2 the joint ranges and the keep-out disc allow (:func:`~solver.joint_limits.x_band`).
     """
 
-    def __init__(self, system: System, start: JointConfig, goal: JointConfig) -> None:
+    def __init__(
+        self, system: System, start: JointConfig, goal: JointConfig, band: XBand | None = None
+    ) -> None:
         self.system = system
+        self.band = band if band is not None else XBand()
         self.k = system.coefficients
         self.start = start
         self.goal = goal

@@ -16,13 +16,18 @@ import numpy as np
 from solver.errors import InputError
 
 if TYPE_CHECKING:
+    from solver.kinematics import JointConfig
+    from solver.model import System
     from solver.planner import PlanningProblem
+    from solver.problem import Limits
 
 __all__ = [
     "check_choice",
     "check_duration",
     "check_finite",
     "check_pair",
+    "check_range",
+    "check_ranges",
     "check_real",
     "check_request",
     "check_samples",
@@ -91,6 +96,26 @@ def check_pair(field: str, pair: Any, allowed: tuple[float, float], unit: str) -
     return out[0], out[1]
 
 
+def check_range(
+    field: str, pair: Any, allowed: tuple[float, float] = (-math.inf, math.inf)
+) -> tuple[float, float] | None:
+    """A range [lo, hi] (finite, lo < hi, inside ``allowed``) of a joint angle [rad], or None;
+    InputError naming the field otherwise."""
+    if pair is None:
+        return None
+    if not isinstance(pair, tuple | list) or len(pair) != 2:
+        raise InputError(field, pair, "must be a pair of numbers [lo, hi]")
+    for i, v in enumerate(pair):
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise InputError(f"{field}[{i}]", v, "must be a finite number")
+        if not allowed[0] <= v <= allowed[1]:
+            raise InputError(f"{field}[{i}]", v, f"must be in [{allowed[0]:.6g}, {allowed[1]:.6g}] rad")
+    lo, hi = float(pair[0]), float(pair[1])
+    if not lo < hi:
+        raise InputError(field, pair, "needs lo < hi")
+    return lo, hi
+
+
 def check_request(problem: PlanningProblem) -> None:
     """The rules of a planning request, its fields alone and across fields (see
     :class:`~solver.planner.PlanningProblem`); the first broken one raises InputError."""
@@ -128,3 +153,62 @@ def check_request(problem: PlanningProblem) -> None:
         raise InputError("refine_settings", problem.refine_settings, "must be a RefineSettings")
     if problem.refine and objective is not Objective.MIN_TORQUE_SQUARED:
         raise InputError("refine", problem.refine, "refine needs objective min_torque_squared")
+
+
+def check_ranges(
+    system: System, limits: Limits, start: JointConfig, goal: JointConfig, goal_theta0: bool = True
+) -> None:
+    """The cross-field rules of joint ranges and the keep-out disc (resolved endpoints): the start and
+    the goal inside every range (the goal's q1 only when ``goal_theta0``, i.e. its θ0 is fixed) and
+    outside the disc; the q2 range on the endpoints' elbow branch; an elbow that can stay outside."""
+    from solver.joint_limits import LIMIT_TOL, link_lengths
+
+    d = math.degrees
+    ends = (("start", start), ("goal", goal))
+    if limits.q2 is not None:
+        lo, hi = limits.q2
+        branch = 1 if lo >= 0.0 else -1
+        for name, end in ends:
+            q2 = end.q2
+            if q2 * branch < 0.0 and abs(q2) < math.pi:
+                raise InputError(
+                    "limits.q2", limits.q2,
+                    f"lies on the elbow {branch:+d} branch, but the {name}'s q2 = {d(q2):.6g}° is on the "
+                    f"elbow {-branch:+d} branch (choose a range of the request's elbow)",
+                )  # fmt: skip
+            if q2 * branch < 0.0:  # q2 = ±π belongs to both branches
+                q2 = -q2
+            if not lo - LIMIT_TOL <= q2 <= hi + LIMIT_TOL:
+                raise InputError(
+                    "limits.q2", limits.q2,
+                    f"must contain the {name}'s q2 = {d(q2):.6g}° "
+                    f"(the range is [{d(lo):.6g}°, {d(hi):.6g}°])",
+                )  # fmt: skip
+    if limits.q1 is not None:
+        lo, hi = limits.q1
+        for name, end in ends:
+            if name == "goal" and not goal_theta0:
+                continue
+            if not lo - LIMIT_TOL <= end.q1 <= hi + LIMIT_TOL:
+                raise InputError(
+                    "limits.q1", limits.q1,
+                    f"must contain the {name}'s q1 = θ1 − θ0 = {d(end.q1):.6g}° "
+                    f"(the range is [{d(lo):.6g}°, {d(hi):.6g}°])",
+                )  # fmt: skip
+    radius = limits.keep_out_radius
+    if radius is not None:
+        l1, l2 = link_lengths(system)
+        if l1 < radius - LIMIT_TOL:
+            raise InputError(
+                "limits.keep_out_radius", radius,
+                f"the elbow is always L1 = l1 + r1 = {l1:.6g} m from the base CM, inside this radius: "
+                "no motion keeps out",
+            )  # fmt: skip
+        for name, end in ends:
+            reach = math.sqrt(max(0.0, l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * math.cos(end.q2)))
+            if reach < radius - LIMIT_TOL:
+                raise InputError(
+                    "limits.keep_out_radius", radius,
+                    f"the {name}'s end effector is {reach:.6g} m from the base CM, inside the keep-out "
+                    "radius",
+                )  # fmt: skip

@@ -47,7 +47,7 @@ def test_limits_outside_a_physical_range_are_refused(
     kwargs: dict[str, tuple[float, float]], field: str
 ) -> None:
     with pytest.raises(InputError) as err:
-        Limits(**kwargs)
+        Limits(**kwargs)  # type: ignore[arg-type]
     assert err.value.field == field
     assert "must be in [" in err.value.rule
 
