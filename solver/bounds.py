@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
+from solver.joint_limits import XBand
 from solver.kinematics import JointConfig
 from solver.model import System
 
@@ -108,19 +109,23 @@ class BaseRotationBounds:
         return BoundCheck(Side.INSIDE, 0.0, delta_theta0, self.tight)
 
 
-def base_rotation_bounds(system: System, start: JointConfig, goal: JointConfig) -> BaseRotationBounds:
+def base_rotation_bounds(
+    system: System, start: JointConfig, goal: JointConfig, band: XBand | None = None
+) -> BaseRotationBounds:
     """The paper's and the tight bounds on Δθ0 for moving from ``start`` to ``goal`` (joint form).
 
     q2 is taken in (−π, π] at both ends and moves without wrapping, so it crosses 0 exactly when its
-    sign changes and never crosses 180°.
+    sign changes and never crosses 180°. ``band``: the range of x = cos q2 the joint ranges and the
+    keep-out disc allow (docs/method.md fact 8; None: [−1, 1]); f1 then ranges over [f1(hi), f1(lo)].
     """
     k = system.coefficients
+    band = band if band is not None else XBand()
     d_theta1 = goal.theta1 - start.theta1
     q2_in, q2_fin = start.q2, goal.q2
     d_q2 = q2_fin - q2_in
 
-    # Paper (14)-(15): f1 ranges over [f1(1), f1(-1)] whatever the path.
-    theta01 = Interval.spanning(k.f1(1.0) * d_theta1, k.f1(-1.0) * d_theta1)
+    # Paper (14)-(15): f1 ranges over [f1(1), f1(-1)] whatever the path (over the band with limits).
+    theta01 = Interval.spanning(k.f1(band.hi) * d_theta1, k.f1(band.lo) * d_theta1)
     # Paper (19)-(21): f2 over the cos q2 values the path may visit.
     c_in, c_fin = math.cos(q2_in), math.cos(q2_fin)
     crosses_zero = q2_in * q2_fin < 0.0
