@@ -15,7 +15,7 @@ from solver.joint_limits import XBand
 from solver.kinematics import JointConfig
 from solver.model import System
 
-__all__ = ["BaseRotationBounds", "BoundCheck", "Interval", "Side", "base_rotation_bounds"]
+__all__ = ["BaseRotationBounds", "BoundCheck", "Interval", "Side", "base_rotation_bounds", "narrowing"]
 
 #: Tolerance [rad] within which a Δθ0 on a tight bound counts as attained.
 BOUND_TOL = 1e-9
@@ -116,7 +116,8 @@ def base_rotation_bounds(
 
     q2 is taken in (−π, π] at both ends and moves without wrapping, so it crosses 0 exactly when its
     sign changes and never crosses 180°. ``band``: the range of x = cos q2 the joint ranges and the
-    keep-out disc allow (docs/method.md fact 8; None: [−1, 1]); f1 then ranges over [f1(hi), f1(lo)].
+    keep-out disc allow (docs/method.md fact 8; None: [−1, 1]); f1 then ranges over [f1(hi), f1(lo)]
+    in both bounds, and f2 over the cosines of the paper's (19)–(21) that lie in the band.
     """
     k = system.coefficients
     band = band if band is not None else XBand()
@@ -126,11 +127,12 @@ def base_rotation_bounds(
 
     # Paper (14)-(15): f1 ranges over [f1(1), f1(-1)] whatever the path (over the band with limits).
     theta01 = Interval.spanning(k.f1(band.hi) * d_theta1, k.f1(band.lo) * d_theta1)
-    # Paper (19)-(21): f2 over the cos q2 values the path may visit.
+    # Paper (19)-(21): f2 over the cos q2 values the path may visit (within the band with limits:
+    # docs/method.md fact 8; the endpoints lie in the band, so it only cuts the ends at ±1).
     c_in, c_fin = math.cos(q2_in), math.cos(q2_fin)
     crosses_zero = q2_in * q2_fin < 0.0
-    c2_max = 1.0 if crosses_zero else max(c_in, c_fin)
-    c2_min = min(c_in, c_fin)
+    c2_max = min(1.0 if crosses_zero else max(c_in, c_fin), max(band.hi, c_in, c_fin))
+    c2_min = max(min(c_in, c_fin), min(band.lo, c_in, c_fin))
     paper02 = Interval.spanning(k.f2(c2_max) * d_q2, k.f2(c2_min) * d_q2)
     d02 = k.delta_theta02(q2_in, q2_fin)
     tight = Interval(theta01.lo + d02, theta01.hi + d02)
@@ -141,4 +143,13 @@ def base_rotation_bounds(
         delta_theta02=d02,
         delta_theta1=d_theta1,
         delta_q2=d_q2,
+    )
+
+
+def narrowing(plain: BaseRotationBounds, limited: BaseRotationBounds) -> str:
+    """'narrow(s) the tight bounds from [..] to [..]' in degrees: what joint ranges do to them."""
+    d = math.degrees
+    return (
+        f"narrow the tight bounds from [{d(plain.tight.lo):.6g}°, {d(plain.tight.hi):.6g}°] to "
+        f"[{d(limited.tight.lo):.6g}°, {d(limited.tight.hi):.6g}°]"
     )

@@ -1,23 +1,20 @@
-"""The feasibility map of single steps, and the feasibility report of a request.
+"""The feasibility report of a request: the bounds, the single steps' map, and a verdict.
 
-For each w, x(w) is affine in (b4, θ0_fin) (docs/method.md fact 1), so on a w grid the single steps that
-keep |x| <= 1 − margin form a polygon. Linear programs over it (cvxpy, Clarabel) give the reachable
-θ0_fin range, the feasible b4 interval for a fixed θ0_fin and a robust interior point (the Chebyshev
-centre). Each LP is built once per grid size with cvxpy Parameters (DPP) and re-solved per request.
+The map of single steps is the polygon of :mod:`solver.polygon_map` (an LP on a w grid) and, for a
+fixed θ0_fin, the exact b4 interval (docs/method.md fact 1); with joint ranges or a keep-out disc, both
+keep x = cos q2 within their band (fact 8), and so do the bounds. The shoulder range q1 = θ1 − θ0 is
+nonlinear: it is not part of the bounds nor of the map (the planner checks it on every plan).
 """
 
 from __future__ import annotations
 
 import math
-import threading
 from dataclasses import dataclass
 from enum import Enum
 
-import cvxpy as cp
-import numpy as np
-import numpy.typing as npt
+from scipy.optimize import minimize_scalar
 
-from solver.bounds import BOUND_TOL, BaseRotationBounds, BoundCheck, Interval, base_rotation_bounds
+from solver.bounds import BOUND_TOL, BaseRotationBounds, BoundCheck, Interval, base_rotation_bounds, narrowing
 from solver.cycle_bounds import (
     Attitude,
     CycleRange,
@@ -27,11 +24,14 @@ from solver.cycle_bounds import (
     orientation_targets,
     window_target,
 )
+from solver.joint_limits import x_band
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
-from solver.problem import AttitudeWindow, SolverSettings
+from solver.polygon_map import LPStatus, PolygonMap, polygon_map
+from solver.problem import AttitudeWindow, Limits, SolverSettings
 from solver.result import PlanStatus
-from solver.single_step import SingleStepProblem
+from solver.single_step import SingleStepProblem, band_names
+from solver.validation import check_ranges
 
 __all__ = [
     "FeasibilityReport",
@@ -39,22 +39,11 @@ __all__ = [
     "PolygonMap",
     "SingleStepRange",
     "Verdict",
+    "bound_refusal",
     "feasibility",
+    "polygon_map",
     "single_step_range",
 ]
-
-FloatArray = npt.NDArray[np.float64]
-
-#: Finite stand-in [rad] for an unbounded θ0_fin window inside the LPs (Parameters must be finite).
-_THETA_BIG = 1e4
-
-
-class LPStatus(Enum):
-    """Outcome of one feasibility LP."""
-
-    OPTIMAL = "optimal"
-    EMPTY = "empty"
-    SOLVER_ERROR = "solver_error"
 
 
 class Verdict(Enum):
@@ -64,124 +53,6 @@ class Verdict(Enum):
     THREE_STEP = "three_step"
     MULTI_STEP = "multi_step"
     INFEASIBLE = "infeasible"
-
-
-class PolygonMap:
-    """LPs over the polygon {(b4, θ0_fin): |A_j b4 + B_j θ + C_j| <= 1 − m, lo <= θ <= hi}.
-
-    Variables are scaled (β = b4·sA, ϑ = θ·sB) so that the constraint rows are of order one. The
-    questions asked of the polygon are independent blocks of one LP (a separable objective), so that a
-    request costs one solve: ``window_lp`` gives min θ, max θ and the Chebyshev centre; ``fixed_lp``
-    adds, for the goal's θ0_fin, min b4, max b4 and the centre of that interval (on the grid: the
-    reports use the exact interval of :meth:`SingleStepProblem.exact_b4_interval`, and the tests check
-    the two against each other). Not thread-safe by itself: :func:`polygon_map` hands each thread its
-    own instance.
-    """
-
-    def __init__(self, grid: int) -> None:
-        self.grid = grid
-        # Two Parameters (fewer value assignments per request): the rows, and the θ window.
-        # rows: A, B (scaled), 1 − m − C, −1 + m − C, the same minus B θ_fix, ‖(A, B)‖, |A|.
-        self.rows = cp.Parameter((8, grid))
-        self.window = cp.Parameter(2)
-        a, b, upper, lower = self.rows[0], self.rows[1], self.rows[2], self.rows[3]
-        upper_fixed, lower_fixed, norm, abs_a = self.rows[4], self.rows[5], self.rows[6], self.rows[7]
-        t_lo, t_hi = self.window[0], self.window[1]
-        self.beta = cp.Variable(6)
-        self.theta = cp.Variable(3)
-        self.radius = cp.Variable(2)
-        beta, theta, radius = self.beta, self.theta, self.radius
-        window_cons: list[cp.Constraint] = [radius >= 0.0]
-        for i in range(3):  # blocks 0, 1: min / max θ; block 2: Chebyshev centre of the polygon
-            x = cp.multiply(a, beta[i]) + cp.multiply(b, theta[i])
-            pad = cp.multiply(norm, radius[0]) if i == 2 else 0.0
-            r = radius[0] if i == 2 else 0.0
-            window_cons += [x + pad <= upper, x - pad >= lower, theta[i] + r <= t_hi, theta[i] - r >= t_lo]
-        fixed_cons: list[cp.Constraint] = []
-        for i in range(3, 6):  # blocks 3, 4: min / max b4 at θ_fix; block 5: centre of that interval
-            x = cp.multiply(a, beta[i])
-            pad = cp.multiply(abs_a, radius[1]) if i == 5 else 0.0
-            fixed_cons += [x + pad <= upper_fixed, x - pad >= lower_fixed]
-        self.window_lp = cp.Problem(cp.Minimize(theta[0] - theta[1] - radius[0]), window_cons)
-        self.fixed_lp = cp.Problem(
-            cp.Minimize(theta[0] - theta[1] - radius[0] + beta[3] - beta[4] - radius[1]),
-            window_cons + fixed_cons,
-        )
-        self.scale_a = 1.0
-        self.scale_b = 1.0
-        self.theta_fix = 0.0
-        self.solver = "CLARABEL"
-
-    def load(self, problem: SingleStepProblem, margin: float, window: AttitudeWindow) -> None:
-        """Set the Parameters for ``problem``: θ0_fin within ``window``; θ_fix is the goal's θ0."""
-        n = self.grid
-        omega = problem.h * np.arange(1, n + 1) / (n + 1)
-        a, b, c = problem.x_affine(omega)
-        ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
-        m = min(margin, 0.5 * (1.0 - ends))
-        self.scale_a = float(np.max(np.abs(a))) or 1.0
-        self.scale_b = float(np.max(np.abs(b))) or 1.0
-        an, bn = a / self.scale_a, b / self.scale_b
-        self.theta_fix = problem.goal.theta0
-        fix = b * self.theta_fix
-        self.rows.value = np.vstack(
-            (
-                an,
-                bn,
-                1.0 - m - c,
-                -1.0 + m - c,
-                1.0 - m - c - fix,
-                -1.0 + m - c - fix,
-                np.hypot(an, bn),
-                np.abs(an),
-            )
-        )
-        lo, hi = max(window.lo, -_THETA_BIG), min(window.hi, _THETA_BIG)
-        self.window.value = np.array([lo * self.scale_b, hi * self.scale_b])
-
-    def solve(self, fixed: bool) -> LPStatus:
-        """Solve the window or the fixed LP; an empty polygon or a solver failure is a status."""
-        problem = self.fixed_lp if fixed else self.window_lp
-        try:
-            value = problem.solve(solver=self.solver)
-        except cp.error.SolverError:
-            return LPStatus.SOLVER_ERROR
-        if problem.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
-            return LPStatus.EMPTY
-        if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) or value is None:
-            return LPStatus.SOLVER_ERROR
-        return LPStatus.OPTIMAL
-
-    def theta_range(self) -> Interval:
-        """min and max θ0_fin over the polygon [rad] (after a successful solve)."""
-        t = np.asarray(self.theta.value, dtype=float) / self.scale_b
-        return Interval(float(t[0]), float(t[1]))
-
-    def b4_range(self) -> Interval:
-        """min and max b4 at θ_fix (after a successful fixed solve)."""
-        b = np.asarray(self.beta.value, dtype=float) / self.scale_a
-        return Interval(float(b[3]), float(b[4]))
-
-    def centre(self, fixed: bool) -> tuple[float, float]:
-        """(b4, θ0_fin) of the Chebyshev centre (scaled variables); at θ_fix when ``fixed``."""
-        b = np.asarray(self.beta.value, dtype=float) / self.scale_a
-        if fixed:
-            return float(b[5]), self.theta_fix
-        return float(b[2]), float(np.asarray(self.theta.value)[2]) / self.scale_b
-
-
-_local = threading.local()
-
-
-def polygon_map(grid: int) -> PolygonMap:
-    """This thread's :class:`PolygonMap` for ``grid`` points (built once per thread and grid size)."""
-    cache: dict[int, PolygonMap] | None = getattr(_local, "maps", None)
-    if cache is None:
-        cache = {}
-        _local.maps = cache
-    if grid not in cache:
-        cache[grid] = PolygonMap(grid)
-    return cache[grid]
 
 
 @dataclass(frozen=True)
@@ -210,13 +81,16 @@ def single_step_range(
     goal: JointConfig,
     window: AttitudeWindow | None,
     settings: SolverSettings,
+    limits: Limits | None = None,
 ) -> SingleStepRange:
     """The feasibility map of single steps for resolved endpoints; ``window`` None fixes θ0_fin.
 
     One LP (the window blocks of :class:`PolygonMap`) gives the reachable θ0_fin range and, with a
     window, the Chebyshev centre of the polygon. With θ0_fin fixed, the map is the b4 interval,
-    computed exactly (:meth:`SingleStepProblem.exact_b4_interval`), and its midpoint is the centre."""
-    problem = SingleStepProblem(system, start, goal)
+    computed exactly (:meth:`SingleStepProblem.exact_b4_interval`), and its midpoint is the centre.
+    ``limits``: their q2 range and keep-out disc narrow the map (docs/method.md fact 8); when they are
+    what leaves it empty, the status is LIMITS_INFEASIBLE, naming them and the best step's miss."""
+    problem = SingleStepProblem(system, start, goal, limits=limits)
     structure = problem.structure()
     if not structure.ok:
         return SingleStepRange(False, structure.status, structure.detail)
@@ -251,9 +125,10 @@ def single_step_range(
     status = pm.solve(fixed=False)
     if status is not LPStatus.OPTIMAL:
         if status is LPStatus.EMPTY:
-            return SingleStepRange(
+            empty = SingleStepRange(
                 False, PlanStatus.NO_SINGLE_STEP_SOLUTION, "the polygon of single steps is empty"
             )
+            return _limited(problem, window, settings, empty)
         return SingleStepRange(False, PlanStatus.SOLVER_FAILED, "the feasibility LP failed")
     t_range = pm.theta_range()
     if window is not None:
@@ -263,12 +138,50 @@ def single_step_range(
     if exact is not None:
         centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
         return SingleStepRange(True, PlanStatus.OK, "", t_range, exact, centre)
-    return SingleStepRange(
+    outside = SingleStepRange(
         False,
         PlanStatus.NO_SINGLE_STEP_SOLUTION,
         f"θ0_fin = {math.degrees(goal.theta0):.6g}° lies outside the single-step range "
         f"[{math.degrees(t_range.lo):.6g}°, {math.degrees(t_range.hi):.6g}°]",
         t_range,
+    )
+    return _limited(problem, window, settings, outside)
+
+
+def _limited(
+    problem: SingleStepProblem,
+    window: AttitudeWindow | None,
+    settings: SolverSettings,
+    refusal: SingleStepRange,
+) -> SingleStepRange:
+    """``refusal`` as LIMITS_INFEASIBLE when the band of the limits is what leaves no single step: the
+    same request without them has one. The miss is that of the unlimited step nearest the band: over
+    the exact b4 interval (θ0_fin fixed; the band excess is convex in b4, fact 1), else the unlimited
+    polygon's centre."""
+    limits = problem.limits
+    if limits is None or problem.band.is_full:
+        return refusal
+    plain = single_step_range(problem.system, problem.start, problem.goal, window, settings)
+    if not plain.feasible or plain.centre is None:
+        return refusal
+    b4, theta = plain.centre
+    if plain.b4_range is not None:
+        lo, hi = plain.b4_range.lo, plain.b4_range.hi
+        best = minimize_scalar(
+            lambda b: problem.certificate(b, theta).band_excess,
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": 1e-12 * max(1.0, abs(lo), abs(hi))},
+        )
+        b4 = float(best.x)
+    miss = problem.band_detail(problem.certificate(b4, theta))
+    which = "the best" if plain.b4_range is not None else "the centre of the"
+    return SingleStepRange(
+        False,
+        PlanStatus.LIMITS_INFEASIBLE,
+        f"no single step keeps {band_names(problem.system, limits)} ({refusal.detail}); "
+        f"{which} single step without them: {miss}",
+        refusal.theta0_final_range,
     )
 
 
@@ -314,8 +227,14 @@ def feasibility(
     allow_cycles: bool = True,
     max_sweep: float = math.pi,
     attitude: Attitude = Attitude.ANGLE,
+    limits: Limits | None = None,
 ) -> FeasibilityReport:
     """Bounds (paper and tight), the single-step θ0_fin range and b4 interval, and a verdict.
+
+    ``limits``: their q2 range and keep-out disc apply to the bounds and the single-step map
+    (docs/method.md fact 8; validated first, :func:`~solver.validation.check_ranges`); the reason
+    names them when they are what makes the request infeasible. Their q1 range is validated at the
+    endpoints only: it is nonlinear, not part of the bounds nor of the map.
 
     ``goal_attitude`` frees the final attitude within a window (``AttitudeWindow.free()``: entirely);
     None asks for the goal's θ0 exactly. Unreachable attitudes are answers (verdict ``infeasible``), not
@@ -324,7 +243,11 @@ def feasibility(
     reaches the goal; ``attitude`` ORIENTATION reports on the cheapest equivalent θ0 (θ0 + 2πm).
     """
     settings = settings or SolverSettings()
+    limits = limits if limits is not None else Limits()
     s, g = resolve_endpoints(system, start, goal)
+    fixed = goal_attitude is None and attitude is Attitude.ANGLE
+    check_ranges(system, limits, s, g, goal_theta0=fixed)
+    band = x_band(system, limits)
     rng = CycleRange.for_start(s, check_max_sweep(max_sweep))
     if attitude is Attitude.ORIENTATION and goal_attitude is None:
         g = JointConfig(orientation_target(system, s, g, rng, settings), g.theta1, g.theta2)
@@ -336,26 +259,13 @@ def feasibility(
                 window_target(goal_attitude.lo, goal_attitude.hi, s, g, system), g.theta1, g.theta2
             )
         cycles = cycle_report(system, s, aim, rng)
-    bounds = base_rotation_bounds(system, s, g)
-    if goal_attitude is None:
-        check: BoundCheck | None = bounds.check(g.theta0 - s.theta0)
-        assert check is not None
-        within = check.within
-        d_theta0: float | None = g.theta0 - s.theta0
-    else:
-        check = None
-        d_theta0 = None
-        tight_abs = Interval(s.theta0 + bounds.tight.lo, s.theta0 + bounds.tight.hi)
-        within = goal_attitude.lo <= tight_abs.hi + BOUND_TOL and goal_attitude.hi >= tight_abs.lo - BOUND_TOL
-    if not within:
-        reason = (
-            check.describe()
-            if check is not None
-            else "the θ0_fin window does not meet the reachable attitudes "
-            f"[{math.degrees(s.theta0 + bounds.tight.lo):.6g}°, "
-            f"{math.degrees(s.theta0 + bounds.tight.hi):.6g}°]"
-        )
-        single = SingleStepRange(False, PlanStatus.OUTSIDE_BOUNDS, reason)
+    bounds = base_rotation_bounds(system, s, g, band)
+    check = bounds.check(g.theta0 - s.theta0) if goal_attitude is None else None
+    d_theta0 = g.theta0 - s.theta0 if goal_attitude is None else None
+    refusal = bound_refusal(system, limits, s, g, goal_attitude, bounds)
+    if refusal is not None:
+        status, reason = refusal
+        single = SingleStepRange(False, status, reason)
         verdict = Verdict.INFEASIBLE
         if cycles is not None and cycles.feasible:
             verdict = Verdict.MULTI_STEP
@@ -366,9 +276,10 @@ def feasibility(
         return FeasibilityReport(
             s, g, goal_attitude, d_theta0, bounds, False, check, single, False, verdict, reason, cycles
         )
-    single = single_step_range(system, s, g, goal_attitude, settings)
+    single = single_step_range(system, s, g, goal_attitude, settings, limits)
     if single.feasible:
-        verdict, reason = Verdict.SINGLE_STEP, "one smooth step satisfies |x(w)| <= 1"
+        keeps = "" if band.is_full else f" and keeps {band_names(system, limits)}"
+        verdict, reason = Verdict.SINGLE_STEP, f"one smooth step satisfies |x(w)| <= 1{keeps}"
     else:
         verdict, reason = (
             Verdict.THREE_STEP,
@@ -377,6 +288,47 @@ def feasibility(
     return FeasibilityReport(
         s, g, goal_attitude, d_theta0, bounds, True, check, single, True, verdict, reason, cycles
     )
+
+
+def _beyond(
+    bounds: BaseRotationBounds, start: JointConfig, goal: JointConfig, window: AttitudeWindow | None
+) -> str | None:
+    """Why the goal's Δθ0 (or every θ0_fin of ``window``) lies beyond the tight ``bounds``, by how
+    much; None if within."""
+    if window is None:
+        check = bounds.check(goal.theta0 - start.theta0)
+        return None if check.within else check.describe()
+    lo, hi = start.theta0 + bounds.tight.lo, start.theta0 + bounds.tight.hi
+    if window.lo <= hi + BOUND_TOL and window.hi >= lo - BOUND_TOL:
+        return None
+    d = math.degrees
+    return (
+        f"the θ0_fin window [{d(window.lo):.6g}°, {d(window.hi):.6g}°] lies "
+        f"{d(window.lo - hi) if window.lo > hi else d(lo - window.hi):.6g}° beyond the reachable "
+        f"attitudes [{d(lo):.6g}°, {d(hi):.6g}°] (tight bounds)"
+    )
+
+
+def bound_refusal(
+    system: System,
+    limits: Limits,
+    start: JointConfig,
+    goal: JointConfig,
+    window: AttitudeWindow | None,
+    bounds: BaseRotationBounds,
+) -> tuple[PlanStatus, str] | None:
+    """The prefilter: None if the request lies within the tight ``bounds`` (those of the limits' band,
+    docs/method.md fact 8), else OUTSIDE_BOUNDS with the miss, or LIMITS_INFEASIBLE naming the q2
+    range / keep-out disc when the bounds without them contain it."""
+    reason = _beyond(bounds, start, goal, window)
+    if reason is None:
+        return None
+    if not x_band(system, limits).is_full:
+        plain = base_rotation_bounds(system, start, goal)
+        if _beyond(plain, start, goal, window) is None:
+            names = band_names(system, limits)
+            return PlanStatus.LIMITS_INFEASIBLE, f"{names} {narrowing(plain, bounds)}: {reason}"
+    return PlanStatus.OUTSIDE_BOUNDS, reason
 
 
 def orientation_target(

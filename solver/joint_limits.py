@@ -30,6 +30,7 @@ __all__ = [
     "limit_margins",
     "link_lengths",
     "x_band",
+    "x_range_margins",
 ]
 
 #: Instants at which the q1 range is checked on every plan.
@@ -135,13 +136,21 @@ def limit_margins(
     monotonic in x on one branch, and the end effector's distance is √(L1² + L2² + 2 L1 L2 x)). The q1
     margin is measured at ``samples`` instants, ends included.
     """
-    q1 = q2 = keep = None
+    q1 = None
     if limits.q1 is not None:
         t = np.linspace(0.0, trajectory.duration, samples)
         m = trajectory.evaluate(t)
         q1 = _range_margin(float(np.min(m.q1)), float(np.max(m.q1)), limits.q1)
-    x_min = max(-1.0, min(1.0, certificate.x_min))
-    x_max = max(-1.0, min(1.0, certificate.x_max))
+    x_part = x_range_margins(system, limits, certificate.x_min, certificate.x_max)
+    return LimitMargins(q1, x_part.q2, x_part.keep_out)
+
+
+def x_range_margins(system: System, limits: Limits, x_min: float, x_max: float) -> LimitMargins:
+    """The q2 and keep-out :class:`LimitMargins` (exact) of a motion whose x = cos q2 spans
+    [``x_min``, ``x_max``] (the q1 margin is None: it needs the motion's θ0)."""
+    q2 = keep = None
+    x_min = max(-1.0, min(1.0, x_min))
+    x_max = max(-1.0, min(1.0, x_max))
     if limits.q2 is not None:
         if limits.q2[0] >= 0.0:  # q2 = acos x: the largest x is the smallest q2
             q2 = _range_margin(math.acos(x_max), math.acos(x_min), limits.q2)
@@ -151,4 +160,4 @@ def limit_margins(
         l1, l2 = link_lengths(system)
         reach = math.sqrt(max(0.0, l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * x_min))
         keep = min(l1, reach) - limits.keep_out_radius
-    return LimitMargins(q1, q2, keep)
+    return LimitMargins(None, q2, keep)

@@ -12,12 +12,12 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
+from solver.bounds import BOUND_TOL, BaseRotationBounds, base_rotation_bounds
 from solver.cycle_bounds import Attitude, CycleRange, check_max_sweep, window_target
 from solver.cycles import plan_multi_step, plan_orientation, refine_intervals, refined_multi_step
 from solver.errors import InputError
 from solver.families import FamilyShape, PaperFamily, build_family_plan, optimise_family
-from solver.feasibility import SingleStepRange, single_step_range
+from solver.feasibility import SingleStepRange, bound_refusal, single_step_range
 from solver.joint_limits import limit_margins, x_band
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
@@ -107,7 +107,7 @@ class PlanningProblem:
             rng = CycleRange.for_start(start, self.max_sweep)
             plain = replace(self, start=start, attitude=Attitude.ANGLE)
             return plan_orientation(self.system, start, goal, rng, self.method, plain.solve_for)
-        bounds = base_rotation_bounds(self.system, start, goal)
+        bounds = base_rotation_bounds(self.system, start, goal, x_band(self.system, self.limits))
         refusal = self._prefilter(start, goal, bounds)
         cycles = self.method is Method.MULTI_STEP or (
             refusal is not None and self.method is Method.AUTO and self.allow_cycles
@@ -200,26 +200,16 @@ class PlanningProblem:
     def _prefilter(
         self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
     ) -> PlanResult | None:
-        if self.goal_attitude is None:
-            check = bounds.check(goal.theta0 - start.theta0)
-            if check.within:
-                return None
-            return PlanResult(PlanStatus.OUTSIDE_BOUNDS, check.describe(), bounds)
-        reach = Interval(start.theta0 + bounds.tight.lo, start.theta0 + bounds.tight.hi)
-        w = self.goal_attitude
-        if w.lo <= reach.hi + BOUND_TOL and w.hi >= reach.lo - BOUND_TOL:
+        """Refuse a request beyond the tight bounds (of the limits' band), before any solve."""
+        refusal = bound_refusal(self.system, self.limits, start, goal, self.goal_attitude, bounds)
+        if refusal is None:
             return None
-        d = math.degrees
-        return PlanResult(
-            PlanStatus.OUTSIDE_BOUNDS,
-            f"the θ0_fin window [{d(w.lo):.6g}°, {d(w.hi):.6g}°] lies "
-            f"{d(w.lo - reach.hi) if w.lo > reach.hi else d(reach.lo - w.hi):.6g}° beyond the reachable "
-            f"attitudes [{d(reach.lo):.6g}°, {d(reach.hi):.6g}°] (tight bounds)",
-            bounds,
-        )
+        status, reason = refusal
+        message = reason if status is PlanStatus.OUTSIDE_BOUNDS else f"{status.message}: {reason}"
+        return PlanResult(status, message, bounds)
 
     def _single_step(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
-        problem = SingleStepProblem(self.system, start, goal, x_band(self.system, self.limits))
+        problem = SingleStepProblem(self.system, start, goal, limits=self.limits)
         structure = problem.structure()
         if not structure.ok:
             return PlanResult(structure.status, f"{structure.status.message} ({structure.detail})", bounds)
@@ -239,7 +229,7 @@ class PlanningProblem:
             centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
             feas = SingleStepRange(True, PlanStatus.OK, "", None, exact, centre)
         else:
-            feas = single_step_range(self.system, start, goal, self.goal_attitude, self.settings)
+            feas = single_step_range(self.system, start, goal, self.goal_attitude, self.settings, self.limits)
         if not feas.feasible or feas.centre is None:
             status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
             if status is PlanStatus.OUTSIDE_BOUNDS:

@@ -9,14 +9,15 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval
 from solver.certificate import SINGULAR_TOL, Certificate, certify
-from solver.joint_limits import XBand
+from solver.joint_limits import XBand, x_band, x_range_margins
 from solver.kinematics import JointConfig
 from solver.model import System
 from solver.polynomial import QuarticPath
@@ -24,12 +25,17 @@ from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import LockedElbowSegment, QuarticSegment, Segment, Trajectory
 from solver.transform import u_of, v_of_x
 
-__all__ = ["SingleStepProblem"]
+if TYPE_CHECKING:
+    from solver.problem import Limits
+
+__all__ = ["SingleStepProblem", "band_names"]
 
 FloatArray = npt.NDArray[np.float64]
 
 #: |Δθ1| below this [rad] means θ1 does not move.
 ROTATION_TOL = 1e-12
+#: An end of the segment whose x = cos q2 is this close to an end of the band sits on it.
+SIDE_TOL = 1e-12
 
 
 def exact_cos_range(q2_a: float, q2_b: float) -> tuple[float, float]:
@@ -38,6 +44,19 @@ def exact_cos_range(q2_a: float, q2_b: float) -> tuple[float, float]:
     c_max = 1.0 if lo_q <= 0.0 <= hi_q else max(math.cos(q2_a), math.cos(q2_b))
     c_min = -1.0 if (lo_q <= -math.pi or hi_q >= math.pi) else min(math.cos(q2_a), math.cos(q2_b))
     return c_min, c_max
+
+
+def band_names(system: System, limits: Limits) -> str:
+    """The limits that narrow the band of x, by name: the q2 range and/or the keep-out radius."""
+    d = math.degrees
+    names = []
+    if limits.q2 is not None:
+        names.append(f"the q2 range [{d(limits.q2[0]):.6g}°, {d(limits.q2[1]):.6g}°]")
+    if limits.keep_out_radius is not None and (
+        limits.q2 is None or x_band(system, replace(limits, q2=None)).lo > x_band(system, limits).lo - 1e-15
+    ):
+        names.append(f"the keep-out radius {limits.keep_out_radius:.6g} m")
+    return " and ".join(names) if names else "the joint ranges"
 
 
 @dataclass(frozen=True)
@@ -58,14 +77,23 @@ class SingleStepProblem:
 
     ``start`` and ``goal`` are joint-form endpoints as returned by
     :func:`~solver.kinematics.resolve_endpoints`; the goal's θ0 is not used. ``band`` is the range of
-    x = cos q2 the joint ranges and the keep-out disc allow (:func:`~solver.joint_limits.x_band`).
+    x = cos q2 the joint ranges and the keep-out disc allow (:func:`~solver.joint_limits.x_band`; by
+    default that of ``limits``, whose q2 range and keep-out radius also name what a refusal breaks).
     """
 
     def __init__(
-        self, system: System, start: JointConfig, goal: JointConfig, band: XBand | None = None
+        self,
+        system: System,
+        start: JointConfig,
+        goal: JointConfig,
+        band: XBand | None = None,
+        limits: Limits | None = None,
     ) -> None:
         self.system = system
-        self.band = band if band is not None else XBand()
+        self.limits = limits
+        if band is None:
+            band = x_band(system, limits) if limits is not None else XBand()
+        self.band = band
         self.k = system.coefficients
         self.start = start
         self.goal = goal
@@ -116,14 +144,22 @@ class SingleStepProblem:
         return a, b, base
 
     def tangency_b4s(self, theta0_final: float) -> list[float]:
-        """The b4 at which x touches ±1 with zero slope inside the segment, sorted (see
-        :meth:`exact_b4_interval`): the only values where the certificate can switch."""
+        """The b4 at which x touches an end of the band (±1 without ranges) with zero slope inside the
+        segment, sorted (see :meth:`exact_b4_interval`): the only values where the certificate can
+        switch. An end of the segment where x sits on an end of the band strictly inside (−1, 1)
+        switches where its slope vanishes, which is the same formula at that end (docs/method.md
+        fact 8)."""
         p0 = self.path(0.0, theta0_final).x_polynomial()
         a = self.path(1.0, theta0_final).x_polynomial() - p0
         da, dc = np.polyder(a), np.polyder(p0)
         span_lo, span_hi = min(0.0, self.h), max(0.0, self.h)
         out: list[float] = []
-        for side in (1.0, -1.0):
+        for side in (self.band.hi, self.band.lo):
+            if abs(side) < 1.0:
+                for w in (0.0, self.h):  # x(w) is cos q2 there whatever b4 (fact 1)
+                    slope = float(np.polyval(da, w))
+                    if abs(float(np.polyval(p0, w)) - side) <= SIDE_TOL and slope != 0.0:
+                        out.append(-float(np.polyval(dc, w)) / slope)
             shifted = p0.copy()
             shifted[-1] -= side
             poly: FloatArray = np.polysub(np.polymul(a, dc), np.polymul(da, shifted))
@@ -137,14 +173,15 @@ class SingleStepProblem:
         return sorted(out)
 
     def exact_b4_interval(self, theta0_final: float, inside: float | None = None) -> Interval | None:
-        """The exact interval of b4 whose steps to ``theta0_final`` keep |x| < 1 (around ``inside`` if
-        given), or None if there is none.
+        """The exact interval of b4 whose steps to ``theta0_final`` keep |x| < 1 and x in the band
+        (around ``inside`` if given), or None if there is none.
 
-        x(ω) = A(ω) b4 + C(ω) with cubics A, C. Moving b4 away from a feasible value, |x| first reaches 1
-        where it touches ±1 at an interior ω with zero slope: A b4 + C = ±1 and A' b4 + C' = 0, so
-        b4 = −C'/A' at a real root ω of A C' − A' (C ∓ 1) = 0 (degree <= 5). The interval (convex, by
-        docs/method.md fact 1) lies between two consecutive such values; without ``inside``, the midpoints
-        between them are tried with the exact certificate.
+        x(ω) = A(ω) b4 + C(ω) with cubics A, C. Moving b4 away from a feasible value, x first leaves the
+        band [x_lo, x_hi] ([−1, 1] without ranges) where it touches an end of it at an interior ω with
+        zero slope: A b4 + C = x_e and A' b4 + C' = 0, so b4 = −C'/A' at a real root ω of
+        A C' − A' (C − x_e) = 0 (degree <= 5; docs/method.md facts 1, 8). The interval (convex, by
+        fact 1) lies between two consecutive such values; without ``inside``, the midpoints between them
+        are tried with the exact certificate.
         """
         cands = self.tangency_b4s(theta0_final)
         if inside is None:
@@ -163,7 +200,21 @@ class SingleStepProblem:
         if self.is_locked(b4, theta0_final):
             c = math.cos(self.q2_in)
             return Certificate(c, c, self.start.theta1, self.start.theta1, True, True, 0.0)
-        return certify(self.path(b4, theta0_final))
+        return certify(self.path(b4, theta0_final), self.band)
+
+    def band_detail(self, cert: Certificate) -> str:
+        """Which joint range or keep-out disc a step with |x| < 1 but x outside the band breaks, and by
+        how much (q2 in degrees, the keep-out in metres)."""
+        limits = self.limits
+        if limits is not None:
+            # the interior range is what breaks the band (the ends are the validated endpoints)
+            broken = x_range_margins(self.system, limits, cert.x_min, cert.x_max).broken(limits)
+            if broken:
+                return broken
+        return (
+            f"x = cos q2 ranges over [{cert.x_min:.6g}, {cert.x_max:.6g}], {cert.band_excess:.6g} beyond "
+            f"the band [{self.band.lo:.6g}, {self.band.hi:.6g}] the joint ranges allow"
+        )
 
     def is_locked(self, b4: float, theta0_final: float) -> bool:
         """True for the degenerate step q2 ≡ 0 or π: b4 = 0 and θ0_fin at the one value it reaches."""
@@ -191,6 +242,9 @@ class SingleStepProblem:
     def classify(self, b4: float, theta0_final: float) -> tuple[PlanStatus, str, Certificate]:
         """Status of the step (b4, θ0_fin): OK, or why it cannot be flown, with its certificate."""
         cert = self.certificate(b4, theta0_final)
+        if not cert.satisfied and cert.band_excess > 0.0 and certify(self.path(b4, theta0_final)).satisfied:
+            # |x| < 1 holds: the joint ranges or the keep-out disc are what the step breaks
+            return PlanStatus.LIMITS_INFEASIBLE, self.band_detail(cert), cert
         if not cert.satisfied:
             where = cert.w_at_max if abs(cert.x_max) >= abs(cert.x_min) else cert.w_at_min
             return (
