@@ -10,6 +10,7 @@ from solver.cycle_bounds import Attitude, CycleCapacity, CycleRange, CycleReport
 from solver.errors import InputError
 from solver.families import U_DEGREES, W_EXTRAS, FamilyShape
 from solver.feasibility import FeasibilityReport, SingleStepRange, Verdict, feasibility
+from solver.joint_limits import LimitMargins, XBand, x_band
 from solver.kinematics import (
     Configuration,
     EndEffectorConfig,
@@ -47,6 +48,7 @@ __all__ = [
     "InputError",
     "Interval",
     "JointConfig",
+    "LimitMargins",
     "Limits",
     "Method",
     "MomentumCertificate",
@@ -65,6 +67,7 @@ __all__ = [
     "SolverStats",
     "System",
     "Verdict",
+    "XBand",
     "base_rotation_bounds",
     "certify",
     "cycle_capacity",
@@ -76,4 +79,5 @@ __all__ = [
     "plan_single_step",
     "plan_three_step",
     "resolve_endpoints",
+    "x_band",
 ]
