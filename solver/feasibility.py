@@ -155,34 +155,58 @@ def _limited(
     refusal: SingleStepRange,
 ) -> SingleStepRange:
     """``refusal`` as LIMITS_INFEASIBLE when the band of the limits is what leaves no single step: the
-    same request without them has one. The miss is that of the unlimited step nearest the band: over
-    the exact b4 interval (θ0_fin fixed; the band excess is convex in b4, fact 1), else the unlimited
-    polygon's centre."""
+    same request without them has one. The miss is that of the unlimited step nearest the band
+    (:func:`_least_excess`)."""
     limits = problem.limits
     if limits is None or problem.band.is_full:
         return refusal
     plain = single_step_range(problem.system, problem.start, problem.goal, window, settings)
-    if not plain.feasible or plain.centre is None:
+    if not plain.feasible or plain.theta0_final_range is None:
         return refusal
-    b4, theta = plain.centre
-    if plain.b4_range is not None:
-        lo, hi = plain.b4_range.lo, plain.b4_range.hi
-        best = minimize_scalar(
-            lambda b: problem.certificate(b, theta).band_excess,
-            bounds=(lo, hi),
-            method="bounded",
-            options={"xatol": 1e-12 * max(1.0, abs(lo), abs(hi))},
-        )
-        b4 = float(best.x)
+    thetas = (
+        plain.theta0_final_range if window is not None else Interval(problem.goal.theta0, problem.goal.theta0)
+    )
+    b4, theta = _least_excess(problem, thetas)
     miss = problem.band_detail(problem.certificate(b4, theta))
-    which = "the best" if plain.b4_range is not None else "the centre of the"
     return SingleStepRange(
         False,
         PlanStatus.LIMITS_INFEASIBLE,
         f"no single step keeps {band_names(problem.system, limits)} ({refusal.detail}); "
-        f"{which} single step without them: {miss}",
+        f"the best single step without them: {miss}",
         refusal.theta0_final_range,
     )
+
+
+def _least_excess(problem: SingleStepProblem, thetas: Interval) -> tuple[float, float]:
+    """(b4, θ0_fin) of the step with |x| < 1 and θ0_fin in ``thetas`` that leaves the band least.
+
+    x is affine in (b4, θ0_fin) (docs/method.md fact 1), so the band excess, a maximum of affine
+    functions and 0, is jointly convex, and so is its minimum over b4 as a function of θ0_fin: two
+    nested bounded scalar searches (b4 over the exact unlimited interval at each θ0_fin) find it."""
+    plain = SingleStepProblem(problem.system, problem.start, problem.goal)
+
+    def best_b4(theta: float) -> tuple[float, float]:
+        interval = plain.exact_b4_interval(theta)
+        if interval is None:
+            return math.inf, 0.0
+        found = minimize_scalar(
+            lambda b: problem.certificate(b, theta).band_excess,
+            bounds=(interval.lo, interval.hi),
+            method="bounded",
+            options={"xatol": 1e-12 * max(1.0, abs(interval.lo), abs(interval.hi))},
+        )
+        return float(found.fun), float(found.x)
+
+    theta = thetas.lo
+    if thetas.width > 0.0:
+        found = minimize_scalar(
+            lambda t: best_b4(t)[0],
+            bounds=(thetas.lo, thetas.hi),
+            method="bounded",
+            options={"xatol": 1e-10 * max(1.0, abs(thetas.lo), abs(thetas.hi))},
+        )
+        theta = float(found.x)
+    return best_b4(theta)[1], theta
 
 
 @dataclass(frozen=True)
@@ -250,7 +274,7 @@ def feasibility(
     band = x_band(system, limits)
     rng = CycleRange.for_start(s, check_max_sweep(max_sweep))
     if attitude is Attitude.ORIENTATION and goal_attitude is None:
-        g = JointConfig(orientation_target(system, s, g, rng, settings), g.theta1, g.theta2)
+        g = JointConfig(orientation_target(system, s, g, rng, settings, limits), g.theta1, g.theta2)
     cycles: CycleReport | None = None
     if allow_cycles:
         aim = g
@@ -332,15 +356,20 @@ def bound_refusal(
 
 
 def orientation_target(
-    system: System, start: JointConfig, goal: JointConfig, rng: CycleRange, settings: SolverSettings
+    system: System,
+    start: JointConfig,
+    goal: JointConfig,
+    rng: CycleRange,
+    settings: SolverSettings,
+    limits: Limits | None = None,
 ) -> float:
     """The θ0_fin [rad] equivalent to the goal's (θ0 + 2πm) that is cheapest to reach: the first, nearest
-    the middle of the tight bounds, that one smooth step reaches; else the nearest within the bounds
-    (three steps); else the one that needs the fewest cycles."""
+    the middle of the tight bounds, that one smooth step reaches (within ``limits``' band); else the
+    nearest within the bounds (three steps); else the one that needs the fewest cycles."""
     inside, fewest = orientation_targets(system, start, goal, rng)
     for theta in inside:
         if single_step_range(
-            system, start, JointConfig(theta, goal.theta1, goal.theta2), None, settings
+            system, start, JointConfig(theta, goal.theta1, goal.theta2), None, settings, limits
         ).feasible:
             return theta
     return inside[0] if inside else fewest

@@ -90,14 +90,16 @@ def test_example_a_single_step_refusal_is_the_range_and_says_by_how_much() -> No
     assert float(text.split("°")[0]) == pytest.approx(miss, abs=1e-3)
 
 
-def test_example_a_exact_b4_interval_with_a_wider_range_matches_the_brute_force() -> None:
-    """q2 ∈ [20°, 105°]: one step exists; the exact b4 interval (tangency to cos 105°) agrees with the
-    brute-force grid's ends, and the paper's mode at its centre keeps the range; just outside it the
-    step is refused as limits_infeasible."""
-    q2 = (r(20.0), r(105.0))
+@pytest.mark.parametrize("q2_lo_deg", [20.0, 30.0])
+def test_example_a_exact_b4_interval_with_a_wider_range_matches_the_brute_force(q2_lo_deg: float) -> None:
+    """q2 ∈ [20°, 105°] or [30°, 105°] (the start on the range's end): one step exists; the exact b4
+    interval (tangency to cos 105°, and the start's slope) agrees with the brute-force grid's ends, and
+    the paper's mode inside it keeps the range; just outside it the step is refused as
+    limits_infeasible."""
+    q2 = (r(q2_lo_deg), r(105.0))
     limits = Limits(q2=q2)
     report = solver.feasibility(SYSTEM, START_A, GOAL_A, limits=limits)
-    assert report.verdict is Verdict.SINGLE_STEP and "q2 range [20°, 105°]" in report.reason
+    assert report.verdict is Verdict.SINGLE_STEP and f"q2 range [{q2_lo_deg:.0f}°, 105°]" in report.reason
     exact = report.single_step.b4_range
     assert exact is not None
     grid = feasible_b4s(REF, START_A, GOAL_A, band_of(TABLE1, q2, None), n_w=20001)
@@ -116,7 +118,7 @@ def test_example_a_exact_b4_interval_with_a_wider_range_matches_the_brute_force(
             START_A, GOAL_A, limits=limits, objective=Objective.FIXED_B4, b4=b4, method=Method.SINGLE_STEP
         )
         assert result.status is PlanStatus.LIMITS_INFEASIBLE
-        assert "q2 leaves its range [20°, 105°]" in result.message
+        assert f"q2 leaves its range [{q2_lo_deg:.0f}°, 105°]" in result.message
 
 
 def test_example_a_range_that_excludes_the_start_is_an_input_error() -> None:
@@ -212,3 +214,24 @@ def test_full_band_certificate_is_todays() -> None:
         assert plain.certificate(b4, 0.0) == empty.certificate(b4, 0.0)
     assert plain.exact_b4_interval(0.0) == empty.exact_b4_interval(0.0)
     assert plain.tangency_b4s(0.0) == empty.tangency_b4s(0.0)
+
+
+def test_window_refusal_names_the_range_and_the_best_miss_over_the_window() -> None:
+    """θ0_fin free in [−10°, 0°] with q2 ∈ [20°, 100°]: no single step (brute force at 11 θ0_fin);
+    feasibility says the range is why, and its miss is the least over the window's unlimited steps of
+    their largest q2, minus 100° (the brute-force grids)."""
+    window = solver.AttitudeWindow(r(-10.0), 0.0)
+    band = band_of(TABLE1, Q2_A, None)
+    problem = solver.SingleStepProblem(SYSTEM, START_A, GOAL_A)
+    least = math.inf
+    for theta in np.linspace(window.lo, window.hi, 11):
+        goal = JointConfig(float(theta), GOAL_A.theta1, GOAL_A.theta2)
+        assert feasible_b4s(REF, START_A, goal, band).size == 0
+        for b4 in feasible_b4s(REF, START_A, goal, (-1.0, 1.0), n_b4=2001):
+            x_min = problem.certificate(float(b4), float(theta)).x_min
+            least = min(least, d(math.acos(max(-1.0, x_min))) - 100.0)
+    report = solver.feasibility(SYSTEM, START_A, GOAL_A, window, limits=Limits(q2=Q2_A))
+    assert report.single_step.status is PlanStatus.LIMITS_INFEASIBLE
+    text = report.single_step.detail.split("q2 leaves its range [20°, 100°] by ")[1]
+    assert 0.0 < float(text.split("°")[0]) <= least + 1e-3
+    assert float(text.split("°")[0]) == pytest.approx(least, abs=2e-2)
