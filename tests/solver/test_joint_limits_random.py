@@ -1,0 +1,98 @@
+"""Seeded random requests with random q2 ranges and keep-out radii (hypothesis, derandomised), one smooth
+step of the paper's family (``method=single_step``) through ``solver.plan``: every success keeps every
+limit when checked densely by the test's own code and reaches the goal (momentum integrated); every
+refusal is confirmed by a brute-force b4 search (dense b4 and w grids, x(w) of the quartic solved here)
+finding no single step within the band (docs/method.md fact 8)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import HealthCheck, assume, event, given, note, settings
+from hypothesis import strategies as st
+
+import solver
+from solver import JointConfig, Limits, Method, PlanStatus
+from tests.solver.checks import assert_momentum_quadrature, ok_plan
+from tests.solver.independent import SystemParams, make_system, reference_coefficients
+from tests.solver.limit_checks import assert_keeps, band_of, feasible_b4s, link_lengths_of
+
+SETTINGS = settings(
+    derandomize=True,
+    database=None,
+    deadline=None,
+    max_examples=80,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
+
+
+@st.composite
+def systems(draw: st.DrawFn) -> SystemParams:
+    """Positive masses and inertias; link lengths with l1 + r1 and l2 >= 0.1 m (α3 > 0), r0 = 0."""
+    mass, inertia, length = st.floats(1.0, 1000.0), st.floats(0.05, 200.0), st.floats(0.1, 1.2)
+    return (
+        (draw(mass), draw(inertia), draw(length), 0.0),
+        (draw(mass), draw(inertia), draw(length), draw(length)),
+        (draw(mass), draw(inertia), draw(length), draw(length)),
+    )
+
+
+@st.composite
+def requests(draw: st.DrawFn) -> tuple[SystemParams, JointConfig, JointConfig, Limits]:
+    """A system, endpoints with q2 on one branch away from 0 and π, a goal θ0 inside the unlimited tight
+    bounds, and a q2 range around the endpoints' q2 and/or a keep-out radius that they keep."""
+    params = draw(systems())
+    sigma = draw(st.sampled_from([1.0, -1.0]))
+    q2_in, q2_fin = (sigma * draw(st.floats(0.2, math.pi - 0.2)) for _ in range(2))
+    theta1 = draw(st.floats(-math.pi, math.pi))
+    d_theta1 = draw(st.sampled_from([1.0, -1.0])) * draw(st.floats(0.2, 2.0))
+    start = JointConfig(draw(st.floats(-1.0, 1.0)), theta1, theta1 + q2_in)
+    ref = reference_coefficients(params)
+    lo, hi = ref.tight(d_theta1, q2_in, q2_fin)
+    theta0_fin = start.theta0 + lo + draw(st.floats(0.1, 0.9)) * (hi - lo)
+    goal = JointConfig(theta0_fin, theta1 + d_theta1, theta1 + d_theta1 + q2_fin)
+    q2 = None
+    if draw(st.booleans()):
+        a, b = sorted((abs(q2_in), abs(q2_fin)))
+        widen = st.floats(0.05, 0.6)
+        a, b = a - draw(widen) * a, b + draw(widen) * (math.pi - b)
+        assume(b - a > 1e-3)
+        q2 = (a, b) if sigma > 0 else (-b, -a)
+    radius = None
+    if q2 is None or draw(st.booleans()):
+        big_l1, big_l2 = link_lengths_of(params)
+        reach = min(
+            math.sqrt(big_l1**2 + big_l2**2 + 2 * big_l1 * big_l2 * math.cos(q)) for q in (q2_in, q2_fin)
+        )
+        radius = draw(st.floats(0.3, 1.0)) * min(big_l1, reach)
+    return params, start, goal, Limits(q2=q2, keep_out_radius=radius)
+
+
+@SETTINGS
+@given(requests())
+def test_single_steps_keep_the_limits_and_refusals_have_no_step(
+    request_: tuple[SystemParams, JointConfig, JointConfig, Limits],
+) -> None:
+    """A success keeps the q2 range and the disc at 20001 instants and reaches the goal; a refusal has
+    no b4 keeping x in the band on a 4001-point w grid (a subset of the segment, so none at all)."""
+    params, start, goal, limits = request_
+    note(f"system {params}; start {start}; goal {goal}; limits {limits}")
+    result = solver.plan(
+        start, goal, system=make_system(params), limits=limits, method=Method.SINGLE_STEP, allow_cycles=False
+    )
+    band = band_of(params, limits.q2, limits.keep_out_radius)
+    if result.status is PlanStatus.OK:
+        event("planned")
+        plan = ok_plan(result)
+        assert_keeps(plan, params, limits.q2, limits.keep_out_radius)
+        final = plan.trajectory.evaluate(np.array([plan.duration]))
+        assert abs(float(final.theta0[0]) - goal.theta0) <= 1e-9 * max(1.0, abs(goal.theta0))
+        assert_momentum_quadrature(plan, reference_coefficients(params), tol=1e-6)
+        return
+    event(f"refused: {result.status.value}")
+    assert result.plan is None
+    found = feasible_b4s(reference_coefficients(params), start, goal, band)
+    assert found.size == 0, (
+        f"{result.status}: {result.message}; yet b4 in [{found[0]}, {found[-1]}] keeps the band"
+    )
