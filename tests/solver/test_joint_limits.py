@@ -119,6 +119,13 @@ def test_example_a_exact_b4_interval_with_a_wider_range_matches_the_brute_force(
         )
         assert result.status is PlanStatus.LIMITS_INFEASIBLE
         assert f"q2 leaves its range [{q2_lo_deg:.0f}°, 105°]" in result.message
+    unlimited = solver.feasibility(SYSTEM, START_A, GOAL_A).single_step.b4_range
+    assert unlimited is not None
+    for b4 in (unlimited.lo - 1.0, unlimited.hi + 1.0):  # |x| > 1 stays the restriction, as without ranges
+        result = solver.plan(
+            START_A, GOAL_A, limits=limits, objective=Objective.FIXED_B4, b4=b4, method=Method.SINGLE_STEP
+        )
+        assert result.status is PlanStatus.RESTRICTION_VIOLATED
 
 
 def test_example_a_range_that_excludes_the_start_is_an_input_error() -> None:
@@ -179,11 +186,24 @@ def test_keep_out_just_below_the_unlimited_plans_closest_approach() -> None:
 
 
 def test_keep_out_that_binds_is_kept() -> None:
-    """A radius of 0.95 m (x >= −0.549) cuts the unlimited plan (x down to −0.82): the plan keeps out."""
+    """A radius of 0.95 m (x >= −0.549) cuts the unlimited plan (x down to −0.82): the plan keeps out;
+    the unlimited optimum's b4 in the paper's mode is refused, naming the radius and how far inside it
+    the end effector comes (own dense geometry)."""
     goal = goal_k(-50.0)
-    plan = ok_plan(solver.plan(START_K, goal, limits=Limits(keep_out_radius=0.95), allow_cycles=False))
+    limits = Limits(keep_out_radius=0.95)
+    plan = ok_plan(solver.plan(START_K, goal, limits=limits, allow_cycles=False))
     assert_keeps(plan, TABLE1, None, 0.95)
     reaches_goal(plan, goal)
+    free = ok_plan(solver.plan(START_K, goal, method=Method.SINGLE_STEP))
+    assert free.b4 is not None
+    _, clearance = assert_keeps(free, TABLE1, None, 0.0)
+    result = solver.plan(
+        START_K, goal, limits=limits, objective=Objective.FIXED_B4, b4=free.b4, method=Method.SINGLE_STEP
+    )
+    assert result.status is PlanStatus.LIMITS_INFEASIBLE
+    text = result.message.split("the arm comes ")[1]
+    assert float(text.split(" m")[0]) == pytest.approx(0.95 - clearance, abs=1e-6)
+    assert "inside the keep-out radius 0.95 m" in text
 
 
 def test_keep_out_beyond_what_any_monotonic_plan_keeps_is_limits_infeasible() -> None:
