@@ -160,13 +160,18 @@ def _limited(
     limits = problem.limits
     if limits is None or problem.band.is_full:
         return refusal
-    plain = single_step_range(problem.system, problem.start, problem.goal, window, settings)
-    if not plain.feasible or plain.theta0_final_range is None:
-        return refusal
-    thetas = (
-        plain.theta0_final_range if window is not None else Interval(problem.goal.theta0, problem.goal.theta0)
-    )
-    b4, theta = _least_excess(problem, thetas)
+    unlimited = SingleStepProblem(problem.system, problem.start, problem.goal)
+    theta0 = problem.goal.theta0
+    if window is None:  # θ0_fin fixed: the map without the limits is the exact b4 interval
+        if unlimited.exact_b4_interval(theta0) is None:
+            return refusal
+        thetas = Interval(theta0, theta0)
+    else:
+        plain = single_step_range(problem.system, problem.start, problem.goal, window, settings)
+        if not plain.feasible or plain.theta0_final_range is None:
+            return refusal
+        thetas = plain.theta0_final_range
+    b4, theta = _least_excess(problem, unlimited, thetas)
     miss = problem.band_detail(problem.certificate(b4, theta))
     return SingleStepRange(
         False,
@@ -177,16 +182,17 @@ def _limited(
     )
 
 
-def _least_excess(problem: SingleStepProblem, thetas: Interval) -> tuple[float, float]:
+def _least_excess(
+    problem: SingleStepProblem, unlimited: SingleStepProblem, thetas: Interval
+) -> tuple[float, float]:
     """(b4, θ0_fin) of the step with |x| < 1 and θ0_fin in ``thetas`` that leaves the band least.
 
     x is affine in (b4, θ0_fin) (docs/method.md fact 1), so the band excess, a maximum of affine
     functions and 0, is jointly convex, and so is its minimum over b4 as a function of θ0_fin: two
-    nested bounded scalar searches (b4 over the exact unlimited interval at each θ0_fin) find it."""
-    plain = SingleStepProblem(problem.system, problem.start, problem.goal)
+    nested bounded scalar searches (b4 over the exact interval of ``unlimited`` at each θ0_fin) find it."""
 
     def best_b4(theta: float) -> tuple[float, float]:
-        interval = plain.exact_b4_interval(theta)
+        interval = unlimited.exact_b4_interval(theta)
         if interval is None:
             return math.inf, 0.0
         found = minimize_scalar(
