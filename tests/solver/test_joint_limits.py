@@ -255,3 +255,36 @@ def test_window_refusal_names_the_range_and_the_best_miss_over_the_window() -> N
     text = report.single_step.detail.split("q2 leaves its range [20°, 100°] by ")[1]
     assert 0.0 < float(text.split("°")[0]) <= least + 1e-3
     assert float(text.split("°")[0]) == pytest.approx(least, abs=2e-2)
+
+
+@pytest.mark.parametrize(
+    ("start", "goal", "limits", "params_band"),
+    [
+        (START_A, GOAL_A, Limits(q2=(r(20.0), r(105.0))), ((r(20.0), r(105.0)), None)),
+        (START_K, goal_k(-50.0), Limits(keep_out_radius=0.95), (None, 0.95)),
+    ],
+)
+def test_lp_theta0_range_with_the_band_against_the_brute_force(
+    start: JointConfig,
+    goal: JointConfig,
+    limits: Limits,
+    params_band: tuple[tuple[float, float] | None, float | None],
+) -> None:
+    """The LP's θ0_fin range with the band's rows (margin 1e-3 on an 11-point grid): a brute-force b4
+    search finds steps within the band at its ends and none 0.2° beyond them."""
+    report = solver.feasibility(SYSTEM, start, goal, solver.AttitudeWindow.free(), limits=limits)
+    reach = report.single_step.theta0_final_range
+    assert report.single_step.feasible and reach is not None
+    band = band_of(TABLE1, *params_band)
+    plain = solver.feasibility(
+        SYSTEM, start, goal, solver.AttitudeWindow.free()
+    ).single_step.theta0_final_range
+    assert plain is not None and reach.width < plain.width  # the band narrows the reach
+    for theta, feasible in (
+        (reach.lo, True),
+        (reach.hi, True),
+        (reach.lo - r(0.2), False),
+        (reach.hi + r(0.2), False),
+    ):
+        found = feasible_b4s(REF, start, JointConfig(theta, goal.theta1, goal.theta2), band)
+        assert (found.size > 0) is feasible, d(theta)
