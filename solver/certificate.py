@@ -19,6 +19,10 @@ __all__ = ["Certificate", "certify"]
 #: |x| at the ends equals |cos q2| there; at or above this, an end counts as singular (q2 = 0 or π).
 SINGULAR_TOL = 1e-12
 
+#: The interior extremes of x may pass an end of the band by this much (rounding; far below the 1e-9
+#: rad the planner's limit check allows).
+BAND_TOL = 1e-12
+
 _FULL = XBand()
 
 
@@ -57,7 +61,7 @@ def certify(path: QuarticPath, band: XBand = _FULL) -> Certificate:
     excess = 0.0
     if not band.is_full and crit.size:
         excess = band.excess(float(np.min(xs[2:])), float(np.max(xs[2:])))
-        satisfied = satisfied and excess == 0.0
+        satisfied = satisfied and excess <= BAND_TOL
     return Certificate(
         x_min=x_min,
         x_max=x_max,

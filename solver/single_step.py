@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval
-from solver.certificate import SINGULAR_TOL, Certificate, certify
+from solver.certificate import BAND_TOL, SINGULAR_TOL, Certificate, certify
 from solver.joint_limits import XBand, x_band, x_range_margins
 from solver.kinematics import JointConfig
 from solver.model import System
@@ -34,8 +34,9 @@ FloatArray = npt.NDArray[np.float64]
 
 #: |Δθ1| below this [rad] means θ1 does not move.
 ROTATION_TOL = 1e-12
-#: An end of the segment whose x = cos q2 is this close to an end of the band sits on it.
-SIDE_TOL = 1e-12
+#: An end of the segment whose x = cos q2 is this close to an end of the band sits on it (a spare
+#: candidate costs nothing: only a switch inside the feasible interval would, and there is none).
+SIDE_TOL = 1e-9
 
 
 def exact_cos_range(q2_a: float, q2_b: float) -> tuple[float, float]:
@@ -242,7 +243,11 @@ class SingleStepProblem:
     def classify(self, b4: float, theta0_final: float) -> tuple[PlanStatus, str, Certificate]:
         """Status of the step (b4, θ0_fin): OK, or why it cannot be flown, with its certificate."""
         cert = self.certificate(b4, theta0_final)
-        if not cert.satisfied and cert.band_excess > 0.0 and certify(self.path(b4, theta0_final)).satisfied:
+        if (
+            not cert.satisfied
+            and cert.band_excess > BAND_TOL
+            and certify(self.path(b4, theta0_final)).satisfied
+        ):
             # |x| < 1 holds: the joint ranges or the keep-out disc are what the step breaks
             return PlanStatus.LIMITS_INFEASIBLE, self.band_detail(cert), cert
         if not cert.satisfied:
