@@ -181,20 +181,30 @@ class SingleStepProblem:
         band [x_lo, x_hi] ([−1, 1] without ranges) where it touches an end of it at an interior ω with
         zero slope: A b4 + C = x_e and A' b4 + C' = 0, so b4 = −C'/A' at a real root ω of
         A C' − A' (C − x_e) = 0 (degree <= 5; docs/method.md facts 1, 8). The interval (convex, by
-        fact 1) lies between two consecutive such values; without ``inside``, the midpoints between them
-        are tried with the exact certificate.
+        fact 1) lies between such values; the midpoints between consecutive ones are tried with the exact
+        certificate, and the feasible pieces next to each other joined (a candidate may fall inside the
+        interval: an end of the segment on an end of the band makes ω = 0 or h a double root).
         """
-        cands = self.tangency_b4s(theta0_final)
+        cands = sorted(set(self.tangency_b4s(theta0_final)))
+        if inside is not None and not self.certificate(inside, theta0_final).satisfied:
+            return None
+        # piece j lies between cands[j] and cands[j + 1]; piece −1 and the last are unbounded
+        ok = [
+            self.certificate(0.5 * (lo + hi), theta0_final).satisfied for lo, hi in itertools.pairwise(cands)
+        ]
         if inside is None:
-            for lo, hi in itertools.pairwise(cands):
-                if hi > lo and self.certificate(0.5 * (lo + hi), theta0_final).satisfied:
-                    return Interval(lo, hi)
-            return None
-        if not self.certificate(inside, theta0_final).satisfied:
-            return None
-        below = [c for c in cands if c < inside]
-        above = [c for c in cands if c > inside]
-        return Interval(max(below, default=-math.inf), min(above, default=math.inf))
+            if not any(ok):
+                return None
+            first = last = ok.index(True)
+        else:
+            first = last = sum(1 for c in cands if c < inside) - 1
+        while 0 <= first - 1 < len(ok) and ok[first - 1]:
+            first -= 1
+        while 0 <= last + 1 < len(ok) and ok[last + 1]:
+            last += 1
+        lo = cands[first] if first >= 0 else -math.inf
+        hi = cands[last + 1] if last + 1 < len(cands) else math.inf
+        return Interval(lo, hi)
 
     def certificate(self, b4: float, theta0_final: float) -> Certificate:
         """The exact certificate of the step (b4, θ0_fin); exact x ≡ ±1 for the locked degenerate step."""

@@ -15,7 +15,15 @@ from hypothesis import strategies as st
 import solver
 from solver import JointConfig, Limits, Method, PlanStatus
 from tests.solver.checks import assert_momentum_quadrature, ok_plan
-from tests.solver.independent import SystemParams, make_system, reference_coefficients
+from tests.solver.independent import (
+    TABLE1,
+    Ref,
+    SystemParams,
+    make_system,
+    quartic_coefficients,
+    reference_coefficients,
+    x_of_w,
+)
 from tests.solver.limit_checks import assert_keeps, band_of, feasible_b4s, link_lengths_of
 
 SETTINGS = settings(
@@ -96,3 +104,42 @@ def test_single_steps_keep_the_limits_and_refusals_have_no_step(
     assert found.size == 0, (
         f"{result.status}: {result.message}; yet b4 in [{found[0]}, {found[-1]}] keeps the band"
     )
+
+
+def _dense_keeps(
+    ref: Ref, start: JointConfig, goal: JointConfig, b4: float, band: tuple[float, float]
+) -> bool:
+    """x(w) of the quartic (solved here) within ``band`` at 100001 points of the segment."""
+    w = np.linspace(start.theta1, goal.theta1, 100001)[1:-1]
+    x = x_of_w(ref, quartic_coefficients(ref, start, goal.theta1, goal.theta2, goal.theta0, b4), w)
+    return bool(np.all((x >= band[0] - 1e-12) & (x <= band[1] + 1e-12)))
+
+
+def test_exact_b4_interval_with_an_endpoint_on_the_range() -> None:
+    """The start's q2 on the range's lower end (x_in = x_hi: the interval may end where x's slope at the
+    start vanishes, fact 8): feasibility's exact b4 interval keeps the band just inside its ends and
+    breaks it just outside (x solved here, on a dense grid), for seeded random Table 1 requests."""
+    rng = np.random.default_rng(3)
+    system, ref = make_system(TABLE1), reference_coefficients(TABLE1)
+    checked = 0
+    while checked < 25:
+        q2_in, q2_fin = sorted(np.radians(rng.uniform(20.0, 160.0, 2)))
+        theta1 = math.radians(rng.uniform(-60.0, 60.0))
+        d_theta1 = math.radians(rng.choice([-1.0, 1.0]) * rng.uniform(20.0, 100.0))
+        start = JointConfig(0.0, theta1, theta1 + q2_in)
+        limits = Limits(q2=(float(q2_in), min(float(q2_fin) + 0.3, math.pi)))
+        lo, hi = ref.tight(d_theta1, q2_in, q2_fin)  # unlimited, so some goals have no single step
+        goal = JointConfig(
+            lo + rng.uniform(0.2, 0.8) * (hi - lo), theta1 + d_theta1, theta1 + d_theta1 + q2_fin
+        )
+        interval = solver.feasibility(system, start, goal, limits=limits).single_step.b4_range
+        band = band_of(TABLE1, limits.q2, None)
+        if interval is None:
+            assert feasible_b4s(ref, start, goal, band).size == 0
+            continue
+        checked += 1
+        scale = interval.hi - interval.lo
+        assert _dense_keeps(ref, start, goal, interval.lo + 1e-6 * scale, band)
+        assert _dense_keeps(ref, start, goal, interval.hi - 1e-6 * scale, band)
+        assert not _dense_keeps(ref, start, goal, interval.lo - 1e-4 * scale, band)
+        assert not _dense_keeps(ref, start, goal, interval.hi + 1e-4 * scale, band)
