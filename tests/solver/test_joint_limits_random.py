@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, assume, event, given, note, settings
+from hypothesis import HealthCheck, assume, event, example, given, note, settings
 from hypothesis import strategies as st
 
 import solver
@@ -77,8 +77,19 @@ def requests(draw: st.DrawFn) -> tuple[SystemParams, JointConfig, JointConfig, L
     return params, start, goal, Limits(q2=q2, keep_out_radius=radius)
 
 
+#: Both endpoints on the ends of the range, and the unlimited optimum below it: the paper NLP must keep
+#: the band (b4 in [0.0127, 6.57] does; found by this test when the NLP knew only |x| <= 1).
+ENDS_ON_RANGE = (
+    ((1.0, 1.0, 1.0, 0.0), (1.0, 1.0, 1.0, 1.0), (1.0, 1.0, 1.0, 1.0)),
+    JointConfig(0.0, 0.0, 1.0),
+    JointConfig(-5.923667825962726, 1.0, 3.5),
+    Limits(q2=(0.5, 2.6603981633974483)),
+)
+
+
 @SETTINGS
 @given(requests())
+@example(ENDS_ON_RANGE)
 def test_single_steps_keep_the_limits_and_refusals_have_no_step(
     request_: tuple[SystemParams, JointConfig, JointConfig, Limits],
 ) -> None:
