@@ -7,6 +7,8 @@ by an iteration callback when the request's deadline (an absolute :func:`time.mo
 passes. IPOPT's own ``max_cpu_time`` and ``max_wall_time`` bound each solve as configured; the
 deadline caps it further to what remains of the request's time.
 
+The single-step NLPs' parameters and limit windows are in :mod:`solver.nlp_step`.
+
 Status mapping (:func:`plan_status`): converged → OK; a time limit or the deadline → SOLVER_TIMEOUT
 (only then); an infeasible problem → LIMITS_INFEASIBLE under limits, else the caller's "no solution";
 anything else (the iteration limit, a restoration failure, ...) → SOLVER_FAILED, with IPOPT's own
@@ -27,7 +29,6 @@ import numpy as np
 import numpy.typing as npt
 
 from solver.result import PlanStatus, SolverStats
-from solver.single_step import SingleStepProblem
 
 __all__ = [
     "COARSE_TOL",
@@ -46,7 +47,6 @@ __all__ = [
     "plan_status",
     "solve_stages",
     "solver_builds",
-    "step_params",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -160,39 +160,6 @@ class Params:
                 raise ValueError(f"parameter {key} has {len(flat)} values, not {size}")
             out += flat
         return out
-
-
-def step_params(nodes: int) -> Params:
-    """The parameters of a single-step NLP (every family): the system's α0..α3, the step's boundary
-    values, the scale of the free coefficients, the duration the NLP sees, the bound on |x|, the
-    torque reference and limits, the rate limits, and ``nodes`` normalised instants τ."""
-    sizes = {"alpha": 4, "w_in": 1, "h": 1, "u_in": 1, "v_in": 1, "v_fin": 1, "u_fin_rest": 1, "sigma": 1,
-             "coef_scale": 1, "duration": 1, "x_upper": 1, "torque_ref": 2, "torque_limit": 2,
-             "rate_limit": 2, "taus": nodes}  # fmt: skip
-    return Params("p", sizes)
-
-
-def pack_step(
-    params: Params,
-    problem: SingleStepProblem,
-    coef_scale: float,
-    duration: float,
-    x_upper: float,
-    torque_ref: tuple[float, float],
-    rate_limit: tuple[float, float],
-    taus: Any,
-) -> list[float]:
-    """The :func:`step_params` vector of ``problem``: limits are enforced ``LIMIT_SAFETY`` inside
-    (``torque_ref`` is the torque limit when there is one, so that the dense check after the solve
-    passes)."""
-    k, safe = problem.k, 1.0 - LIMIT_SAFETY
-    return params.pack(
-        alpha=(k.alpha0, k.alpha1, k.alpha2, k.alpha3), w_in=problem.start.theta1, h=problem.h,
-        u_in=problem.u_in, v_in=problem.v_in, v_fin=problem.v_fin, u_fin_rest=problem.u_fin_rest,
-        sigma=float(problem.sigma), coef_scale=coef_scale, duration=duration, x_upper=x_upper,
-        torque_ref=torque_ref, torque_limit=(torque_ref[0] * safe, torque_ref[1] * safe),
-        rate_limit=(rate_limit[0] * safe, rate_limit[1] * safe), taus=taus,
-    )  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -20,19 +20,18 @@ from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
-from solver.nlp import (
-    Nlp,
-    Params,
-    Run,
-    balanced_duration,
-    cached,
-    coarse_options,
-    pack_step,
-    plan_status,
-    solve_stages,
-    step_params,
-)
+from solver.nlp import Nlp, Params, Run, balanced_duration, cached, coarse_options, plan_status, solve_stages
 from solver.nlp import solver_builds as _solver_builds
+from solver.nlp_step import (
+    edge_flags,
+    edge_rows,
+    pack_step,
+    q1_window,
+    ranges_broken,
+    shoulder_angle,
+    step_params,
+    x_window,
+)
 from solver.objectives import NlpRefs, criterion
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
@@ -66,6 +65,8 @@ class _Structure:
     rate_limits: bool
     grid: int
     time_grid: int
+    q1_range: bool = False  # rows q1_lo <= θ1 − θ0 <= q1_hi on the time grid
+    ranges: bool = False  # joint ranges or a keep-out disc: the end rows of solver.nlp_step.edge_rows
 
 
 class _Nlp:
@@ -76,14 +77,17 @@ class _Nlp:
         z = ca.SX.sym("z", 3)  # (b4 / b4_scale, θ0_fin, epigraph value P)
         self.params = params = step_params(key.time_grid)
         p = params.sym
-        torques, rates, xs, cost_sq = _profiles(z, params, key.grid)
+        torques, rates, xs, cost_sq, q1, slopes = _profiles(z, params, key.grid)
         tau1, tau2 = torques
         rate1, rate2 = rates
         tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
         tlim1, tlim2 = params["torque_limit"][0], params["torque_limit"][1]
         rlim1, rlim2 = params["rate_limit"][0], params["rate_limit"][1]
-        upper = params["x_upper"]
-        g: list[Any] = [xs - upper, -xs - upper]  # <= 0
+        g: list[Any] = [xs - params["x_hi"], params["x_lo"] - xs]  # <= 0
+        if key.q1_range:
+            g += [params["q1_range"][0] - q1, q1 - params["q1_range"][1]]
+        if key.ranges:
+            g += edge_rows(_symbolic_k(params), params, slopes)
         # Epigraph in squares (solver.objectives): P >= (τ_j / ref_j)² per instant and joint, peak √P.
         crit = criterion(key.objective)
         refs = NlpRefs((tref1, tref2), (tlim1, tlim2), (rlim1, rlim2))
@@ -105,10 +109,16 @@ class _Nlp:
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
 
 
-def _profiles(z: Any, params: Params, grid: int) -> tuple[Any, Any, Any, Any]:
-    """Symbolic torques and joint rates on the time grid, x on the constraint grid, and ∫(τ1² + τ2²) dt."""
+def _symbolic_k(params: Params) -> Coefficients:
+    """The system's coefficients as the NLP's parameters (α0..α3; the geometry is unused)."""
     alpha = params["alpha"]
-    k = Coefficients(alpha[0], alpha[1], alpha[2], alpha[3], 0.0, 0.0, 0.0, 0.0, 0.0)
+    return Coefficients(alpha[0], alpha[1], alpha[2], alpha[3], 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def _profiles(z: Any, params: Params, grid: int) -> tuple[Any, Any, Any, Any, Any, tuple[Any, Any]]:
+    """Symbolic torques and joint rates on the time grid, x on the constraint grid, ∫(τ1² + τ2²) dt,
+    the shoulder angle q1 on the time grid and dx/dw at both ends."""
+    k = _symbolic_k(params)
     w_in, h, u_in, v_in, v_fin = (params[n] for n in ("w_in", "h", "u_in", "v_in", "v_fin"))
     u_fin_rest, sigma, b4_scale, duration = (
         params[n] for n in ("u_fin_rest", "sigma", "coef_scale", "duration")
@@ -128,7 +138,8 @@ def _profiles(z: Any, params: Params, grid: int) -> tuple[Any, Any, Any, Any]:
     cost_sq = duration * ca.dot(ca.DM(_simpson(time_grid)), tau1 * tau1 + tau2 * tau2)
     uniform = h * ca.DM(np.arange(1, grid + 1) / (grid + 1))
     xs = ca.vertcat(path.x(uniform)[0], x[1:-1])
-    return (tau1, tau2), (d_q1, d_q2), xs, cost_sq
+    q1 = shoulder_angle(k, w_in + omega, path.u(omega), x, s2)
+    return (tau1, tau2), (d_q1, d_q2), xs, cost_sq, q1, (path.x(0.0)[1], path.x(h)[1])
 
 
 def _simpson(n: int) -> np.ndarray[Any, np.dtype[np.float64]]:
@@ -176,17 +187,20 @@ def optimise_single_step(
         rate_limits=limits.joint_rate is not None,
         grid=settings.grid,
         time_grid=settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1,
+        q1_range=limits.q1 is not None,
+        ranges=limits.has_ranges,
     )
     nlp = _nlp(key, settings)
     a_aff, _, _ = problem.x_affine(problem.h * np.linspace(0.0, 1.0, 21)[1:-1])
     b4_scale = 1.0 / (float(np.max(np.abs(a_aff))) or 1.0)
-    ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
 
+    edges = edge_flags(problem, limits.q1, goal_fixed=window is None)
+
     def params(margin: float, taus: np.ndarray[Any, np.dtype[np.float64]]) -> list[float]:
-        upper = 1.0 - min(margin, 0.5 * (1.0 - ends))
-        return pack_step(nlp.params, problem, b4_scale, t_nlp, upper, tref, rlim, taus)
+        xw, q1 = x_window(problem, margin), q1_window(problem, limits.q1, margin, goal_fixed=window is None)
+        return pack_step(nlp.params, problem, b4_scale, t_nlp, xw, tref, rlim, taus, q1, edges)
 
     if window is None:
         t_lo = t_hi = problem.goal.theta0
@@ -230,7 +244,11 @@ def optimise_single_step(
         return peak_grid(seg, key.time_grid, tref, rlim, key.rate_limits)
 
     def certified(z: FloatArray) -> bool:
-        return problem.certificate(b4_of(z), min(max(float(z[1]), t_lo), t_hi)).satisfied
+        b4, theta0_final = b4_of(z), min(max(float(z[1]), t_lo), t_hi)
+        cert = problem.certificate(b4, theta0_final)
+        if not cert.satisfied or not limits.has_ranges:
+            return cert.satisfied
+        return not ranges_broken(problem, limits, problem.segment(b4, theta0_final, 1.0), cert)
 
     z = solve_stages(
         nlp.nlp, run, settings.deadline, margin=settings.margin, start=lambda _z: list(start_z),
@@ -240,10 +258,12 @@ def optimise_single_step(
     )  # fmt: skip
     b4 = b4_of(z)
     theta0_final = min(max(float(z[1]), t_lo), t_hi)  # back into the window (IPOPT relaxes bounds)
-    status, detail = plan_status(run.status, limited=limited)
+    status, detail = plan_status(run.status, limited=limited or limits.has_ranges)
     if status is PlanStatus.OK and not np.all(np.isfinite(z)):
         status, detail = PlanStatus.SOLVER_FAILED, "IPOPT returned a non-finite point"
     if status is not PlanStatus.OK:
+        tries = [(b4, theta0_final), (b4_of(np.asarray(start_z)), start_z[1])]
+        status, detail = _range_miss(problem, limits, tries, status, detail)
         return OptimiseOutcome(status, detail, b4, theta0_final, duration, None, run.stats)
     cert = problem.certificate(b4, theta0_final)
     if not cert.satisfied:
@@ -254,6 +274,29 @@ def optimise_single_step(
         step = Trajectory((problem.segment(b4, theta0_final, duration),))
         final_duration = step.shortest_duration(limits.torque, limits.joint_rate)
     return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, run.stats)
+
+
+def _range_miss(
+    problem: SingleStepProblem,
+    limits: Limits,
+    tries: list[tuple[float, float]],
+    status: PlanStatus,
+    detail: str,
+) -> tuple[PlanStatus, str]:
+    """A failed solve under joint ranges: the first flyable step of ``tries`` ((b4, θ0_fin): the last
+    point, then the start point); when it breaks a range, LIMITS_INFEASIBLE naming the limit and by
+    how much that attempt missed it; otherwise the status and detail unchanged."""
+    if status is PlanStatus.SOLVER_TIMEOUT or not limits.has_ranges:
+        return status, detail
+    for b4, theta0_final in tries:
+        cert = problem.certificate(b4, theta0_final) if math.isfinite(b4 + theta0_final) else None
+        if cert is None or not cert.satisfied:
+            continue
+        broken = ranges_broken(problem, limits, problem.segment(b4, theta0_final, 1.0), cert)
+        if not broken:
+            return status, detail
+        return PlanStatus.LIMITS_INFEASIBLE, f"the best attempt ({detail}): {broken}"
+    return status, detail
 
 
 def peak_grid(

@@ -22,9 +22,19 @@ from solver.families.algebra import (
     s_coefficients,
     u_coefficients,
 )
-from solver.families.outcome import FamilyOutcome, finish_segment, warm_epigraph
+from solver.families.outcome import FamilyOutcome, finish_segment, range_miss, unit_segment, warm_epigraph
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
 from solver.model import Coefficients
+from solver.nlp_step import (
+    edge_flags,
+    edge_rows,
+    pack_step,
+    q1_window,
+    ranges_broken,
+    shoulder_angle,
+    step_params,
+    x_window,
+)
 from solver.objectives import NlpRefs, criterion
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
@@ -67,6 +77,8 @@ class _Structure:
     grid: int
     quadrature_nodes: int  # Gauss–Legendre nodes of ∫τ² (0: none)
     peak_nodes: int  # time nodes passed as parameters, for peaks and limits (0: none)
+    q1_range: bool = False  # rows q1_lo <= θ1 − θ0 <= q1_hi on the time nodes
+    ranges: bool = False  # joint ranges or a keep-out disc: the end rows of solver.nlp_step.edge_rows
 
 
 def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
@@ -94,7 +106,7 @@ class _Nlp:
         self.peak = key.objective is not Objective.MIN_TORQUE_SQUARED
         self.n_z = shape.u_free + shape.w_extra + 2
         z = ca.SX.sym("z", self.n_z)
-        self.params = params = driver.step_params(key.peak_nodes)
+        self.params = params = step_params(key.peak_nodes)
         p = params.sym
         member = _member(key, z, params)
         tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
@@ -102,7 +114,6 @@ class _Nlp:
         rlim1, rlim2 = params["rate_limit"][0], params["rate_limit"][1]
         duration = params["duration"]
         epi = z[self.n_z - 1]
-        upper = params["x_upper"]
         xis: list[Any] = [ca.DM(np.arange(1, key.grid + 1) / (key.grid + 1))]
         obj: Any = epi
         grid_cost: Any = epi
@@ -124,8 +135,13 @@ class _Nlp:
                 g += [t - epi for t in terms]
                 grid_cost = ca.mmax(ca.vertcat(*terms))
             g += crit.limit_terms((tau1, tau2), (rate1, rate2), refs, key.torque_limits, key.rate_limits)
+            if key.q1_range:
+                q1 = member.q1(prof, params["w_in"])
+                g += [params["q1_range"][0] - q1, q1 - params["q1_range"][1]]
+        if key.ranges:
+            g += edge_rows(member.k, params, (member.x_w(0.0), member.x_w(1.0)))
         xs = member.x(ca.vertcat(*xis))
-        gg = ca.vertcat(xs - upper, -xs - upper, *g)
+        gg = ca.vertcat(xs - params["x_hi"], params["x_lo"] - xs, *g)
         self.nlp = driver.Nlp(
             f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}",
             {"x": z, "p": p, "f": obj, "g": gg},
@@ -154,6 +170,15 @@ class _Member:
     def x(self, xi: Any) -> Any:
         """x = cos q2 at ξ."""
         return x_of_v(self.k, -horner(derivative(self.ucoef), xi) / self.h)
+
+    def x_w(self, xi: Any) -> Any:
+        """dx/dw at ξ (w = w_in + h ξ)."""
+        ddu = derivative(derivative(self.ucoef))
+        return -horner(ddu, xi) / (self.h * self.h) / (2.0 * self.k.alpha3)
+
+    def q1(self, prof: Profile, w_in: Any) -> Any:
+        """The shoulder angle q1 = θ1 − θ0 along ``prof`` (θ1 = w_in + h ξ)."""
+        return shoulder_angle(self.k, w_in + self.h * prof.xi, horner(self.ucoef, prof.xi), prof.x, prof.s2)
 
 
 def _member(key: _Structure, z: Any, params: driver.Params) -> _Member:
@@ -231,17 +256,20 @@ def optimise_family(
         rate_limits=limits.joint_rate is not None,
         grid=max(settings.grid, MIN_X_GRID),
         quadrature_nodes=0 if peak else max(settings.time_grid, MIN_QUADRATURE_NODES),
-        peak_nodes=max(settings.time_grid, MIN_PEAK_NODES) if peak or limited else 0,
+        peak_nodes=max(settings.time_grid, MIN_PEAK_NODES) if peak or limited or limits.q1 else 0,
+        q1_range=limits.q1 is not None,
+        ranges=limits.has_ranges,
     )
     nlp = _nlp(key, settings)
     a_scale = _a_scale(problem)
-    ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
 
+    edges = edge_flags(problem, limits.q1, goal_fixed=window is None)
+
     def base(margin: float, taus: Any) -> list[float]:
-        upper = 1.0 - min(margin, 0.5 * (1.0 - ends))
-        return driver.pack_step(nlp.params, problem, a_scale, t_nlp, upper, tref, rlim, taus)
+        xw, q1 = x_window(problem, margin), q1_window(problem, limits.q1, margin, goal_fixed=window is None)
+        return pack_step(nlp.params, problem, a_scale, t_nlp, xw, tref, rlim, taus, q1, edges)
 
     t_lo, t_hi = (problem.goal.theta0, problem.goal.theta0) if window is None else (window.lo, window.hi)
     u0, w0 = warm.padded(shape)
@@ -279,8 +307,11 @@ def optimise_family(
     def certified(z: FloatArray) -> bool:
         nonlocal cert
         z[nlp.n_z - 2] = min(max(float(z[nlp.n_z - 2]), t_lo), t_hi)  # IPOPT may relax bounds by ~1e-8
-        cert = _path_of(problem, shape, z, a_scale).certify()
-        return cert.satisfied
+        path = _path_of(problem, shape, z, a_scale)
+        cert = path.certify()
+        if not cert.satisfied or not limits.has_ranges:
+            return cert.satisfied
+        return not ranges_broken(problem, limits, unit_segment(problem, path), cert.as_certificate())
 
     z = driver.solve_stages(
         nlp.nlp, run, settings.deadline, margin=settings.margin,
@@ -304,12 +335,12 @@ def optimise_family(
             status, detail, shape, theta0_final, nlp_cost=nlp_cost, stats=solver_stats, **fields
         )
 
-    status, detail = driver.plan_status(run.status, limited=limited)
+    status, detail = driver.plan_status(run.status, limited=limited or limits.has_ranges)
     if status is PlanStatus.OK and (not np.all(np.isfinite(z)) or gmax > 1e-6):
         status, detail = PlanStatus.SOLVER_FAILED, f"IPOPT: {run.status}, constraint violation {gmax:.3g}"
-    if status is not PlanStatus.OK:
-        return outcome(status, detail)
     path = _path_of(problem, shape, z, a_scale)
+    if status is not PlanStatus.OK:
+        return outcome(*range_miss(problem, limits, path, status, detail))
     assert cert is not None
     if not cert.satisfied:
         detail = (
@@ -323,7 +354,8 @@ def optimise_family(
     if gmax0 <= 0.0 and not decisive:
         warm_path = FamilyPath.of(problem, shape, u0, w0, float(z0[nlp.n_z - 2]))
         warm_cert = warm_path.certify()
-        if warm_cert.satisfied:
+        warm_seg = unit_segment(problem, warm_path)
+        if warm_cert.satisfied and not ranges_broken(problem, limits, warm_seg, warm_cert.as_certificate()):
             warm_seg, warm_cost = finish_segment(problem, warm_path, objective, limits, duration)
             if warm_cost < cost * (1.0 - _KEEP_TOL):
                 path, cert, seg, cost, kept = warm_path, warm_cert, warm_seg, warm_cost, True

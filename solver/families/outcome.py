@@ -12,6 +12,7 @@ from solver.bounds import BaseRotationBounds
 from solver.families.algebra import FamilyShape
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment
 from solver.kinematics import JointConfig
+from solver.nlp_step import ranges_broken
 from solver.objectives import criterion
 from solver.problem import Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
@@ -128,3 +129,25 @@ def warm_epigraph(
         if limits.joint_rate is not None:
             terms += [np.power(r1 / rlim[0], 4), np.power(r2 / rlim[1], 4)]
     return float(np.max(terms))
+
+
+def unit_segment(problem: SingleStepProblem, path: FamilyPath) -> FamilySegment:
+    """The member ``path`` flown in 1 s (the joint ranges do not depend on the duration)."""
+    theta0_final = (path.u(1.0) - problem.u_fin_rest) / problem.k.alpha0
+    return FamilySegment(path, 1.0, theta0_final, problem.q2_in, problem.q2_fin)
+
+
+def range_miss(
+    problem: SingleStepProblem, limits: Limits, path: FamilyPath, status: PlanStatus, detail: str
+) -> tuple[PlanStatus, str]:
+    """A failed solve under joint ranges: when its last point is a flyable member that breaks a range,
+    LIMITS_INFEASIBLE naming the limit and by how much that best attempt missed it; else unchanged."""
+    if status is PlanStatus.SOLVER_TIMEOUT or not limits.has_ranges:
+        return status, detail
+    cert = path.certify()
+    if not cert.satisfied:
+        return status, detail
+    broken = ranges_broken(problem, limits, unit_segment(problem, path), cert.as_certificate())
+    if not broken:
+        return status, detail
+    return PlanStatus.LIMITS_INFEASIBLE, f"the best attempt ({detail}): {broken}"

@@ -1,0 +1,168 @@
+"""The parameters of the single-step NLPs (every family) and the limit windows they impose.
+
+:func:`step_params` names the parameters, :func:`pack_step` fills them for one request. The band of
+x = cos q2 (joint ranges, keep-out disc; docs/method.md fact 8) and the shoulder range q1 = θ1 − θ0 are
+imposed a margin inside (:func:`x_window`, :func:`q1_window`); q1 involves θ0(t), so it is a nonlinear
+row per time node (:func:`shoulder_angle`). After a solve, :func:`ranges_broken` checks a candidate
+exactly (x) and densely (q1) as the planner will.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import casadi as ca
+
+from solver.certificate import Certificate
+from solver.joint_limits import limit_margins
+from solver.nlp import LIMIT_SAFETY, Params
+from solver.problem import Limits
+from solver.segments import Segment, Trajectory
+from solver.single_step import SingleStepProblem
+from solver.transform import theta0_of_u
+
+__all__ = [
+    "EDGE_TOL",
+    "edge_flags",
+    "edge_rows",
+    "pack_step",
+    "q1_window",
+    "ranges_broken",
+    "shoulder_angle",
+    "step_params",
+    "x_window",
+]
+
+
+def step_params(nodes: int) -> Params:
+    """The parameters of a single-step NLP (every family): the system's α0..α3, the step's boundary
+    values, the scale of the free coefficients, the duration the NLP sees, the window [x_lo, x_hi] of
+    x = cos q2 (:func:`x_window`), the torque reference and limits, the rate limits, the shoulder range
+    [q1_lo, q1_hi] and the end flags of :func:`edge_flags` (used only by NLPs built with ranges) and
+    ``nodes`` normalised instants τ."""
+    sizes = {"alpha": 4, "w_in": 1, "h": 1, "u_in": 1, "v_in": 1, "v_fin": 1, "u_fin_rest": 1, "sigma": 1,
+             "coef_scale": 1, "duration": 1, "x_lo": 1, "x_hi": 1, "torque_ref": 2, "torque_limit": 2,
+             "rate_limit": 2, "q1_range": 2, "edges": 8, "taus": nodes}  # fmt: skip
+    return Params("p", sizes)
+
+
+def x_window(problem: SingleStepProblem, margin: float) -> tuple[float, float]:
+    """The window (lo, hi) the NLPs keep x = cos q2 in: the problem's band (joint ranges, keep-out disc;
+    [−1, 1] without them) ``margin`` inside, the margin capped at half the ends' distance to the band
+    (the ends are fixed: a window that excluded them would make the NLP infeasible)."""
+    band = problem.band
+    ends = (math.cos(problem.q2_in), math.cos(problem.q2_fin))
+    room = min(min(x - band.lo, band.hi - x) for x in ends)
+    m = min(margin, 0.5 * max(room, 0.0))
+    return band.lo + m, band.hi - m
+
+
+def q1_window(
+    problem: SingleStepProblem, q1: tuple[float, float] | None, margin: float, goal_fixed: bool
+) -> tuple[float, float]:
+    """The shoulder range the NLPs keep q1 = θ1 − θ0 in: ``q1`` ``margin`` inside (capped at half the
+    start's, and with a fixed θ0_fin the goal's, distance to the range); (0, 0) without a range."""
+    if q1 is None:
+        return 0.0, 0.0
+    ends = [problem.start.theta1 - problem.start.theta0]
+    if goal_fixed:
+        ends.append(problem.goal.theta1 - problem.goal.theta0)
+    room = min(min(q - q1[0], q1[1] - q) for q in ends)
+    m = min(margin, 0.5 * max(room, 0.0))
+    return q1[0] + m, q1[1] - m
+
+
+def shoulder_angle(k: Any, theta1: Any, u: Any, x: Any, s2: Any) -> Any:
+    """q1 = θ1 − θ0 with θ0 from u (:func:`solver.transform.theta0_of_u`) at cos q2 = x, sin q2 = s2
+    (CasADi; q2 = atan2(s2, x) is smooth wherever s2 is)."""
+    q2 = ca.atan2(s2, x)
+    return theta1 - theta0_of_u(k, u, theta1 + q2, s2)
+
+
+#: An end closer than this to a limit is on it (:func:`edge_flags`).
+EDGE_TOL = 1e-9
+
+
+def edge_flags(
+    problem: SingleStepProblem, q1: tuple[float, float] | None, goal_fixed: bool
+) -> tuple[float, ...]:
+    """1.0 where an end of the step lies on a limit (within :data:`EDGE_TOL`), else 0.0, in the order
+    of :func:`edge_rows`: x at the start on the band's lo, hi, at the goal on lo, hi; then q1 likewise
+    (the goal's q1 only with a fixed θ0_fin). There no margin is possible, and the rows make x (q1)
+    leave the end into the range, so that it does not cross the limit between the NLP's nodes."""
+    band = problem.band
+    flags = []
+    for x in (math.cos(problem.q2_in), math.cos(problem.q2_fin)):
+        flags += [
+            abs(x - band.lo) <= EDGE_TOL and band.lo > -1.0,
+            abs(x - band.hi) <= EDGE_TOL and band.hi < 1.0,
+        ]
+    ends = [problem.start.theta1 - problem.start.theta0, problem.goal.theta1 - problem.goal.theta0]
+    for i, q in enumerate(ends):
+        if q1 is None or (i == 1 and not goal_fixed):
+            flags += [False, False]
+        else:
+            flags += [abs(q - q1[0]) <= EDGE_TOL, abs(q - q1[1]) <= EDGE_TOL]
+    return tuple(1.0 if f else 0.0 for f in flags)
+
+
+def edge_rows(k: Any, params: Params, slopes: tuple[Any, Any]) -> list[Any]:
+    """The rows (<= 0) that make x and q1 leave an end that lies on a limit into the range (weighted by
+    the ``edges`` flags of :func:`edge_flags`): ``slopes`` are dx/dw at the start and the goal.
+
+    Near an end, x − x_end ≈ x'(w_end)·(w − w_end), and q1' = dq1/dw = 1 + [(α1 + α2 + 2 α3 x) −
+    (α2 + α3 x) x'/sin q2]/α0 (the momentum equation, θ0' = −[(α1 + α2 + 2 α3 x) + (α2 + α3 x) q2']/α0).
+    """
+    h, e = params["h"], params["edges"]
+    rows: list[Any] = []
+    q1_slopes = []
+    for v, slope in zip((params["v_in"], params["v_fin"]), slopes, strict=True):
+        x = (v - k.alpha1) / (2.0 * k.alpha3)
+        s2 = params["sigma"] * ca.sqrt(ca.fmax(1.0 - x * x, 1e-12))
+        q1_slopes.append(
+            1.0
+            + ((k.alpha1 + k.alpha2 + 2.0 * k.alpha3 * x) - (k.alpha2 + k.alpha3 * x) * slope / s2) / k.alpha0
+        )
+    for base, pair in ((0, slopes), (4, tuple(q1_slopes))):
+        start, goal = pair[0] * h, pair[1] * h  # > 0: rising along the motion
+        rows += [-e[base] * start, e[base + 1] * start, e[base + 2] * goal, -e[base + 3] * goal]
+    return rows
+
+
+def pack_step(
+    params: Params,
+    problem: SingleStepProblem,
+    coef_scale: float,
+    duration: float,
+    window: tuple[float, float],
+    torque_ref: tuple[float, float],
+    rate_limit: tuple[float, float],
+    taus: Any,
+    q1_range: tuple[float, float] = (0.0, 0.0),
+    edges: tuple[float, ...] = (0.0,) * 8,
+) -> list[float]:
+    """The :func:`step_params` vector of ``problem``: ``window`` is (x_lo, x_hi) (:func:`x_window`),
+    ``q1_range`` the shoulder window (:func:`q1_window`), ``edges`` :func:`edge_flags`; limits are
+    enforced ``LIMIT_SAFETY`` inside (``torque_ref`` is the torque limit when there is one, so that the
+    dense check after the solve passes)."""
+    k, safe = problem.k, 1.0 - LIMIT_SAFETY
+    return params.pack(
+        alpha=(k.alpha0, k.alpha1, k.alpha2, k.alpha3), w_in=problem.start.theta1, h=problem.h,
+        u_in=problem.u_in, v_in=problem.v_in, v_fin=problem.v_fin, u_fin_rest=problem.u_fin_rest,
+        sigma=float(problem.sigma), coef_scale=coef_scale, duration=duration, x_lo=window[0],
+        x_hi=window[1], torque_ref=torque_ref, torque_limit=(torque_ref[0] * safe, torque_ref[1] * safe),
+        rate_limit=(rate_limit[0] * safe, rate_limit[1] * safe), q1_range=q1_range, edges=edges, taus=taus,
+    )  # fmt: skip
+
+
+def ranges_broken(
+    problem: SingleStepProblem, limits: Limits, segment: Segment, certificate: Certificate
+) -> str:
+    """What a candidate step breaks among the joint ranges and the keep-out disc, with the limit and
+    by how much, or '' (q2 and the disc exactly from ``certificate``, q1 at
+    :data:`~solver.joint_limits.DENSE_SAMPLES` instants; :func:`~solver.joint_limits.limit_margins`)."""
+    if not limits.has_ranges:
+        return ""
+    margins = limit_margins(problem.system, limits, Trajectory((segment,)), certificate)
+    return margins.broken(limits)
