@@ -148,10 +148,14 @@ class _Collocation:
     scaled by T; U (2 × N d) the torques at the Radau points. Parameters: α0..α3 and T.
     Constraints: the defects (6 per Radau point, = 0), the joint rates at the Radau points, and with
     ``limited`` also the torques and joint rates of the evaluable motion (:class:`CollocationSegment`)
-    midway between consecutive points of each interval, where limits are checked too.
+    midway between consecutive points of each interval, where limits are checked too. With ``ranges``
+    (joint ranges or a keep-out disc) the last rows are q1 = θ1 − θ0 at the nodes and those midpoints,
+    then q2 = θ2 − θ1 there (:attr:`n_range` each; linear in the states).
     """
 
-    def __init__(self, intervals: int, degree: int, limited: bool, settings: RefineSettings) -> None:
+    def __init__(
+        self, intervals: int, degree: int, limited: bool, settings: RefineSettings, ranges: bool = False
+    ) -> None:
         self.intervals, self.degree = intervals, degree
         self.scheme = _Scheme.radau(degree)
         n_nodes = intervals * degree + 1
@@ -169,6 +173,7 @@ class _Collocation:
         rates: list[Any] = []
         extra_tau: list[Any] = []
         extra_rates: list[Any] = []
+        mid_states: list[Any] = []
         cost: Any = 0.0
 
         def motion_at(x: Any, d_x: Any) -> tuple[Any, Any, Any, Any]:
@@ -200,9 +205,10 @@ class _Collocation:
                 ]
                 rates += [(x[R1] - x[R0]) / duration, (x[R2] - x[R1]) / duration]
                 cost = cost + self.scheme.weights[j - 1] * h_step * (u[0] * u[0] + u[1] * u[1])
-            if limited:
-                for m in range(degree):
-                    x = sum((mid_values[m, r] * local[r] for r in range(degree + 1)), ca.SX.zeros(6, 1))
+            for m in range(degree if limited or ranges else 0):
+                x = sum((mid_values[m, r] * local[r] for r in range(degree + 1)), ca.SX.zeros(6, 1))
+                mid_states.append(x)
+                if limited:
                     d_x = sum((mid_slopes[m, r] * local[r] for r in range(degree + 1)), ca.SX.zeros(6, 1))
                     tau1, tau2, rate1, rate2 = motion_at(x, d_x / h_step)
                     extra_tau += [tau1, tau2]
@@ -210,9 +216,14 @@ class _Collocation:
         z = ca.vertcat(ca.vec(xs), ca.vec(us))
         self.n_defects = len(defects)
         self.n_extra = len(extra_tau) // 2
-        g = ca.vertcat(*defects, *rates, *extra_tau, *extra_rates)
+        points = [xs[:, i] for i in range(n_nodes)] + mid_states if ranges else []
+        self.n_range = len(points)
+        q1s = [x[TH1] - x[TH0] for x in points]
+        q2s = [x[TH2] - x[TH1] for x in points]
+        g = ca.vertcat(*defects, *rates, *extra_tau, *extra_rates, *q1s, *q2s)
+        tag = ("_limited" if limited else "") + ("_ranges" if ranges else "")
         self.nlp = Nlp(
-            f"ffplan_collocation_{intervals}_{degree}{'_limited' if limited else ''}",
+            f"ffplan_collocation_{intervals}_{degree}{tag}",
             {"x": z, "p": p, "f": cost, "g": g},
             settings.ipopt_options(),
         )
@@ -224,8 +235,13 @@ def refine_solver_builds() -> int:
     return solver_builds("collocation")
 
 
-def collocation(intervals: int, degree: int, limited: bool, settings: RefineSettings) -> _Collocation:
-    return cached("collocation", (intervals, degree, limited, settings), lambda key: _Collocation(*key))
+def collocation(
+    intervals: int, degree: int, limited: bool, settings: RefineSettings, ranges: bool = False
+) -> _Collocation:
+    """The cached collocation NLP of this mesh (with limit rows when ``limited``, range rows when
+    ``ranges``), built on first use."""
+    key = (intervals, degree, limited, settings, ranges)
+    return cached("collocation", key, lambda k: _Collocation(*k))
 
 
 # --------------------------------------------------------------------------------------------------

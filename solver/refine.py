@@ -52,6 +52,7 @@ from solver.collocation import (
     warm_start,
 )
 from solver.dynamics import base_rate
+from solver.joint_limits import DENSE_SAMPLES, x_band
 from solver.kinematics import JointConfig
 from solver.model import System
 from solver.nlp import LIMIT_SAFETY, Run, expired, plan_status
@@ -77,6 +78,9 @@ MESH_DOUBLINGS = 2
 _MAX_INTERVALS = 2000
 #: Solves at most, tightening the bounds when the dense peaks exceed a limit between collocation points.
 _LIMIT_PASSES = 3
+#: The collocation keeps the joint ranges this much [rad] inside (not at the fixed ends, which may lie
+#: on them: :func:`_point_bounds`).
+RANGE_SAFETY = 1e-7
 
 
 # --------------------------------------------------------------------------------------------------
@@ -236,7 +240,8 @@ def _refine_on_mesh(
     """One refinement on the mesh of ``settings`` (see :func:`refine`)."""
     k = system.coefficients
     limited = limits.torque is not None or limits.joint_rate is not None
-    nlp = collocation(settings.intervals, settings.degree, limited, settings)
+    nlp = collocation(settings.intervals, settings.degree, limited, settings, ranges=limits.has_ranges)
+    q_lo, q_hi = _q_ranges(system, limits, start)
     x0, u0 = warm_start(initial, node_times(settings.intervals, settings.degree, duration), duration)
     lbx_x = np.full((6, nlp.n_nodes), -np.inf)
     ubx_x = np.full((6, nlp.n_nodes), np.inf)
@@ -265,21 +270,26 @@ def _refine_on_mesh(
         ubx = np.concatenate((ubx_x.ravel(order="F"), np.tile(tau_lim, n_u)))
         # g = (defects, rates at the Radau points, torques and rates at the midpoints when limited)
         blocks = [np.tile(rate_lim, n_u), np.tile(tau_lim, nlp.n_extra), np.tile(rate_lim, nlp.n_extra)]
-        ubg = np.concatenate((np.zeros(nlp.n_defects), *blocks))
-        lbg = np.concatenate((np.zeros(nlp.n_defects), *(-b for b in blocks)))
+        r_lo, r_hi = _point_bounds(q_lo, q_hi, nlp.n_range, nlp.n_nodes, window)
+        ubg = np.concatenate((np.zeros(nlp.n_defects), *blocks, r_hi))
+        lbg = np.concatenate((np.zeros(nlp.n_defects), *(-b for b in blocks), r_lo))
         with nlp.lock:
             solve = run.add(nlp.nlp.solve(deadline, x0=z, p=params, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg))
         z, cost = solve.x, solve.f
         if not solve.converged:
             break
         segment = segment_of(k, duration, settings, z, nlp.n_nodes)
-        if limits.torque is None and limits.joint_rate is None:
+        # the ranges hold at the nodes and midpoints; between them the motion may leave them slightly:
+        # tighten those bounds by the dense excess (and the torque and rate bounds below likewise)
+        over_q = _range_excess(segment, q_lo, q_hi) if limits.has_ranges else np.zeros((2, 2))
+        q_lo, q_hi = q_lo + 1.5 * over_q[0], q_hi - 1.5 * over_q[1]
+        if not limited and not np.any(over_q > 0.0):
             break
         # the limits hold at the collocation points; between them the motion may exceed them slightly:
         # tighten the bounds by the excess, warm-started, until the dense peaks are within the limits
         peak_tau, peak_rate = (np.array(v) for v in Trajectory((segment,)).peaks())
         over_tau, over_rate = peak_tau / tau_max, peak_rate / rate_max
-        if max(float(np.max(over_tau)), float(np.max(over_rate))) <= 1.0:
+        if max(float(np.max(over_tau)), float(np.max(over_rate))) <= 1.0 and not np.any(over_q > 0.0):
             break
         tau_lim = np.where(over_tau > 1.0, tau_lim / over_tau * (1.0 - LIMIT_SAFETY), tau_lim)
         rate_lim = np.where(over_rate > 1.0, rate_lim / over_rate * (1.0 - LIMIT_SAFETY), rate_lim)
@@ -298,6 +308,46 @@ def _refine_on_mesh(
         )
         return RefineOutcome(PlanStatus.SOLVER_FAILED, detail, cost, duration, segment, cert, solver_stats)
     return RefineOutcome(PlanStatus.OK, "", cost, duration, segment, cert, solver_stats)
+
+
+def _q_ranges(system: System, limits: Limits, start: JointConfig) -> tuple[FloatArray, FloatArray]:
+    """Lower and upper bounds of (q1, q2) [rad] the collocation keeps (±inf where there is none): the
+    q1 range, and the band of x = cos q2 (q2 range, keep-out disc) as a q2 interval on the start's
+    elbow branch (q2 = ±acos x is monotonic in x there), :data:`RANGE_SAFETY` inside."""
+    lo = np.array([-np.inf, -np.inf])
+    hi = np.array([np.inf, np.inf])
+    if limits.q1 is not None:
+        lo[0], hi[0] = limits.q1
+    band = x_band(system, limits)
+    if not band.is_full:
+        a, b = math.acos(band.hi), math.acos(band.lo)
+        lo[1], hi[1] = (a, b) if start.theta2 - start.theta1 >= 0.0 else (-b, -a)
+    return lo + RANGE_SAFETY * (hi > lo), hi - RANGE_SAFETY * (hi > lo)
+
+
+def _point_bounds(
+    lo: FloatArray, hi: FloatArray, n_range: int, n_nodes: int, window: AttitudeWindow | None
+) -> tuple[FloatArray, FloatArray]:
+    """The lower and upper bounds of the range rows (q1 at every point, then q2): ``lo``, ``hi`` except
+    where the end states fix q already (unbounded there): both at the first node, q2 at the last, and
+    q1 at the last unless θ0_fin is free in a ``window``."""
+    lower = np.tile(lo[:, None], (1, n_range))
+    upper = np.tile(hi[:, None], (1, n_range))
+    if n_range:
+        fixed = [(0, 0), (1, 0), (1, n_nodes - 1)] + ([(0, n_nodes - 1)] if window is None else [])
+        for row, col in fixed:
+            lower[row, col], upper[row, col] = -np.inf, np.inf
+    return np.asarray(lower.ravel(), dtype=float), np.asarray(upper.ravel(), dtype=float)
+
+
+def _range_excess(segment: CollocationSegment, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """How far the dense motion goes below ``lo`` (row 0) and above ``hi`` (row 1) in (q1, q2) [rad],
+    at :data:`~solver.joint_limits.DENSE_SAMPLES` instants (0 where it keeps them)."""
+    m = segment.evaluate(np.linspace(0.0, segment.duration, DENSE_SAMPLES))
+    q = np.vstack((m.theta1 - m.theta0, m.q2))
+    below = np.maximum(0.0, lo - np.min(q, axis=1))
+    above = np.maximum(0.0, np.max(q, axis=1) - hi)
+    return np.asarray(np.vstack((below, above)), dtype=float)
 
 
 def build_refined_plan(

@@ -165,3 +165,34 @@ def test_ranges_that_never_bind_leave_the_optimum() -> None:
     assert free.plan is not None and wide.plan is not None
     assert free.plan.b4 is not None and wide.plan.b4 is not None
     assert abs(wide.plan.b4 - free.plan.b4) <= 1e-4 * max(1.0, abs(free.plan.b4))
+
+
+REFINE_CASES = [
+    ("q2", "A", Limits(q2=Q2_ISSUE), None),
+    ("q1_end", "A", Limits(q1=(r(-48.0), r(90.0))), AttitudeWindow(r(-30.0), r(10.0))),
+    ("q1_start_on_end", "B", Limits(q1=(r(50.0), r(85.0))), None),
+]
+
+
+@pytest.mark.parametrize(("name", "case", "limits", "window"), REFINE_CASES, ids=[c[0] for c in REFINE_CASES])
+def test_refinement_keeps_the_ranges(
+    name: str, case: str, limits: Limits, window: AttitudeWindow | None
+) -> None:
+    # the collocation refinement (min ∫τ², refine=True) with the ranges at its nodes and midpoints;
+    # the planner's dense check judges the refined plan
+    free = solver.plan(
+        *CASES[case], objective=Objective.MIN_TORQUE_SQUARED, refine=True, goal_attitude=window
+    )
+    assert free.plan is not None and free.refinement is not None and free.refinement.converged
+    result = solver.plan(
+        *CASES[case], objective=Objective.MIN_TORQUE_SQUARED, refine=True, goal_attitude=window, limits=limits
+    )
+    assert result.refinement is not None and result.refinement.converged, result.refinement
+    assert result.plan is not None
+    assert result.plan.trajectory.segments[0].kind.value == "collocation"
+    q1_lo, _, _, q2_hi = _keeps(result, limits)
+    f1_lo, _, _, f2_hi = _ranges(free.plan.trajectory)
+    if limits.q2 is not None:  # binding: the free refinement breaks it, the limited one touches it
+        assert f2_hi > limits.q2[1] + r(1.0) and q2_hi > limits.q2[1] - r(0.01)
+    if limits.q1 is not None and name == "q1_end":
+        assert f1_lo < limits.q1[0] - r(1.0) and q1_lo < limits.q1[0] + r(0.01)
