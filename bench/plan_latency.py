@@ -13,6 +13,13 @@ interval, each evaluated by the core (peak torque on the core's grid).
 Multi-cycle rows: example A's arm with Δθ0 = 180° and 300° (beyond the tight bounds, so ``auto`` plans
 cycles), each objective (min_time under |τ| <= (5, 2) N m), and min_torque_squared with ``refine``.
 
+Joint-range rows (issue 12, target: a limited plan within 2x of the same plan without limits): the
+same requests and objectives with a q2 range, each request's endpoint q2 hull widened by 10° on each
+side within its branch (for example A exactly the issue's [20°, 100°]), so that it binds wherever the
+unlimited step swings the elbow further; and example A with θ0_fin in [-10°, 10°] and a binding
+q1 range [-65°, 90°] (its unlimited min_peak_torque plan ends at q1 = -70°). ``ratio_limited_*`` are the
+medians over the same requests, limited over unlimited; ``limited_failures`` counts refusals.
+
 Run: ``.venv/bin/python bench/plan_latency.py [--requests 100] [--out bench/results/plan_latency.json]``.
 """
 
@@ -83,7 +90,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("bench/results/plan_latency.json"))
     args = parser.parse_args()
     cases = list(EXAMPLES.values()) + random_requests(args.requests, seed=7)
-    objectives = {
+    objectives: dict[str, dict[str, object]] = {
         "min_peak_torque": {"objective": Objective.MIN_PEAK_TORQUE},
         "min_torque_squared": {"objective": Objective.MIN_TORQUE_SQUARED},
         "min_time": {"objective": Objective.MIN_TIME, "limits": Limits(torque=(1.0, 1.0))},
@@ -137,6 +144,7 @@ def main() -> None:
     plan_med = results["plan_min_peak_torque"]["median_ms"] / 1e3  # type: ignore[index]
     results["speedup_min_peak_torque_vs_scan"] = base / plan_med
     results["plan_failures"] = failures
+    results.update(limited_rows(cases, family_cases, objectives, request, results))
     cycles, cycle_failures = multi_cycle_rows(args.cycle_repeats, args.refine_repeats)
     results.update(cycles)
     unit = results["plan_fixed_b4"]["median_ms"]  # type: ignore[index]
@@ -145,19 +153,77 @@ def main() -> None:
     for key, val in list(results.items()):
         if isinstance(val, dict) and "median_ms" in val:
             ratio = val["median_ms"] / unit
-            target = targets.get(
-                key, 10.0 if key.startswith("plan_") and key != "plan_fixed_b4" else math.nan
-            )
+            unlimited = key.startswith("plan_") and not key.startswith(("plan_limited", "plan_A_window"))
+            target = targets.get(key, 10.0 if unlimited and key != "plan_fixed_b4" else math.nan)
             results[f"ratio_{key}"] = ratio
             its = iterations.get(key, math.nan)
             print(f"{key:<34}{val['median_ms']:>10.2f}{val['p95_ms']:>9.2f}{val['n']:>5}{ratio:>11.1f}"
                   f"{target:>8.0f}{its:>7.1f}")  # fmt: skip
     print(f"plan(min_peak_torque) is {results['speedup_min_peak_torque_vs_scan']:.0f}x faster than the scan")
+    for key, val in results.items():
+        if key.startswith("ratio_limited_"):
+            print(f"{key:<48}{val:>7.2f}  (target <= 2)")
+    print(f"limited plans refused: {results['limited_failures']}")
     results["cycles_failures"] = cycle_failures
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2))
     print(f"failed multi-cycle plans per row: {cycle_failures}")
     print(f"failed plans: {failures}; written to {args.out}")
+
+
+def q2_hull_range(
+    start: JointConfig, goal: JointConfig, widen: float = math.radians(10.0)
+) -> tuple[float, float]:
+    """The endpoints' q2 hull widened by ``widen`` [rad] on each side, within their elbow branch."""
+    q_a, q_b = start.theta2 - start.theta1, goal.theta2 - goal.theta1
+    lo, hi = min(q_a, q_b) - widen, max(q_a, q_b) + widen
+    return (max(lo, 0.0), min(hi, math.pi)) if q_a > 0.0 else (max(lo, -math.pi), min(hi, 0.0))
+
+
+def limited_rows(
+    cases: list[tuple[JointConfig, JointConfig]],
+    family_cases: list[tuple[JointConfig, JointConfig]],
+    objectives: dict[str, dict[str, object]],
+    request: Callable[[dict[str, object], JointConfig, JointConfig], dict[str, object]],
+    results: dict[str, object],
+) -> dict[str, object]:
+    """The joint-range rows (see the module docstring) and their ratios to the unlimited rows."""
+    out: dict[str, object] = {}
+    failed = 0
+
+    def limited(kw: dict[str, object], s: JointConfig, g: JointConfig) -> dict[str, object]:
+        req = request(kw, s, g)
+        base = req.get("limits")
+        torque = base.torque if isinstance(base, Limits) else None
+        req["limits"] = Limits(torque=torque, q2=q2_hull_range(s, g))
+        return req
+
+    for name, kw in objectives.items():
+        group = family_cases if name.startswith("family") else cases
+        for s, g in group[:3]:  # warm up the limited NLPs
+            solver.plan(s, g, **limited(kw, s, g))  # type: ignore[arg-type]
+        lat = []
+        for s, g in group:
+            t0 = time.perf_counter()
+            res = solver.plan(s, g, **limited(kw, s, g))  # type: ignore[arg-type]
+            lat.append(time.perf_counter() - t0)
+            failed += not res.success
+        out[f"plan_limited_{name}"] = summary(lat)
+        free = results[f"plan_{name}"]["median_ms"]  # type: ignore[index]
+        out[f"ratio_limited_{name}"] = out[f"plan_limited_{name}"]["median_ms"] / free  # type: ignore[index]
+    start, goal = EXAMPLES["A"]
+    window = solver.AttitudeWindow(math.radians(-10.0), math.radians(10.0))
+    q1 = Limits(q1=(math.radians(-65.0), math.radians(90.0)))
+    for tag, lim in (("free", Limits()), ("q1", q1)):
+        call = partial(solver.plan, start, goal, goal_attitude=window, limits=lim)
+        call()
+        out[f"plan_A_window_{tag}"] = summary([timed(call) for _ in range(15)])
+        failed += not call().success
+    out["ratio_limited_A_window_q1"] = (
+        out["plan_A_window_q1"]["median_ms"] / out["plan_A_window_free"]["median_ms"]  # type: ignore[index]
+    )
+    out["limited_failures"] = failed
+    return out
 
 
 def multi_cycle_rows(repeats: int, refine_repeats: int) -> tuple[dict[str, object], dict[str, int]]:
