@@ -196,3 +196,35 @@ def test_refinement_keeps_the_ranges(
         assert f2_hi > limits.q2[1] + r(1.0) and q2_hi > limits.q2[1] - r(0.01)
     if limits.q1 is not None and name == "q1_end":
         assert f1_lo < limits.q1[0] - r(1.0) and q1_lo < limits.q1[0] + r(0.01)
+
+
+#: Example A's arm with q2 = 60° at both ends: its unlimited steps fold the elbow to 150° in between
+#: (the end effector comes to 0.52 m of the base CM), while the ends keep 1.73 m.
+FOLD = (solver.JointConfig(r(-50.0), r(30.0), r(90.0)), solver.JointConfig(0.0, r(-60.0), r(0.0)))
+
+
+def _closest(trajectory: Trajectory) -> float:
+    """The least distance [m] of the elbow and the end effector from the base CM (the shoulder, a = 0)
+    at DENSE instants: |L1 e^{iθ1}| = L1 and |L1 e^{iθ1} + L2 e^{iθ2}| with L1 = L2 = 1 m (Table 1)."""
+    m = trajectory.evaluate(np.linspace(0.0, trajectory.duration, DENSE))
+    x = np.cos(m.theta1) + np.cos(m.theta2)
+    y = np.sin(m.theta1) + np.sin(m.theta2)
+    return min(1.0, float(np.min(np.hypot(x, y))))
+
+
+def test_binding_keep_out_disc() -> None:
+    radius = 0.99
+    rich = {"u_degree": 8, "w_extra": 4}
+    free = solver.plan(*FOLD, method=Method.SINGLE_STEP, **rich)  # type: ignore[arg-type]
+    assert free.plan is not None and _closest(free.plan.trajectory) < 0.7
+    limits = Limits(keep_out_radius=radius)
+    kept = solver.plan(*FOLD, method=Method.SINGLE_STEP, limits=limits, **rich)  # type: ignore[arg-type]
+    assert kept.status is PlanStatus.OK, kept.message
+    assert kept.plan is not None
+    assert radius - TOL <= _closest(kept.plan.trajectory) < radius + 0.01
+    # the paper family cannot: refused, naming the disc and how far its best attempt came inside
+    paper = solver.plan(*FOLD, method=Method.SINGLE_STEP, limits=limits)
+    assert paper.status is PlanStatus.LIMITS_INFEASIBLE
+    inside = re.search(r"comes ([0-9.e-]+) m inside the keep-out radius 0.99 m", paper.message)
+    assert inside is not None, paper.message
+    assert 0.0 < float(inside.group(1)) < radius
