@@ -11,6 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from solver import nlp as driver
+from solver import nlp_step as step
 from solver.errors import InputError
 from solver.families.algebra import (
     FamilyShape,
@@ -25,16 +26,6 @@ from solver.families.algebra import (
 from solver.families.outcome import FamilyOutcome, finish_segment, range_miss, unit_segment, warm_epigraph
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
 from solver.model import Coefficients
-from solver.nlp_step import (
-    edge_flags,
-    edge_rows,
-    pack_step,
-    q1_window,
-    ranges_broken,
-    shoulder_angle,
-    step_params,
-    x_window,
-)
 from solver.objectives import NlpRefs, criterion
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
@@ -106,7 +97,7 @@ class _Nlp:
         self.peak = key.objective is not Objective.MIN_TORQUE_SQUARED
         self.n_z = shape.u_free + shape.w_extra + 2
         z = ca.SX.sym("z", self.n_z)
-        self.params = params = step_params(key.peak_nodes)
+        self.params = params = step.step_params(key.peak_nodes)
         p = params.sym
         member = _member(key, z, params)
         tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
@@ -139,7 +130,7 @@ class _Nlp:
                 q1 = member.q1(prof, params["w_in"])
                 g += [params["q1_range"][0] - q1, q1 - params["q1_range"][1]]
         if key.ranges:
-            g += edge_rows(member.k, params, (member.x_w(0.0), member.x_w(1.0)))
+            g += step.edge_rows(member.k, params, (member.x_w(0.0), member.x_w(1.0)))
         xs = member.x(ca.vertcat(*xis))
         gg = ca.vertcat(xs - params["x_hi"], params["x_lo"] - xs, *g)
         self.nlp = driver.Nlp(
@@ -178,7 +169,9 @@ class _Member:
 
     def q1(self, prof: Profile, w_in: Any) -> Any:
         """The shoulder angle q1 = θ1 − θ0 along ``prof`` (θ1 = w_in + h ξ)."""
-        return shoulder_angle(self.k, w_in + self.h * prof.xi, horner(self.ucoef, prof.xi), prof.x, prof.s2)
+        return step.shoulder_angle(
+            self.k, w_in + self.h * prof.xi, horner(self.ucoef, prof.xi), prof.x, prof.s2
+        )
 
 
 def _member(key: _Structure, z: Any, params: driver.Params) -> _Member:
@@ -265,11 +258,14 @@ def optimise_family(
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
 
-    edges = edge_flags(problem, limits.q1, goal_fixed=window is None)
+    edges = step.edge_flags(problem, limits.q1, goal_fixed=window is None)
 
     def base(margin: float, taus: Any) -> list[float]:
-        xw, q1 = x_window(problem, margin), q1_window(problem, limits.q1, margin, goal_fixed=window is None)
-        return pack_step(nlp.params, problem, a_scale, t_nlp, xw, tref, rlim, taus, q1, edges)
+        xw, q1 = (
+            step.x_window(problem, margin),
+            step.q1_window(problem, limits.q1, margin, goal_fixed=window is None),
+        )
+        return step.pack_step(nlp.params, problem, a_scale, t_nlp, xw, tref, rlim, taus, q1, edges)
 
     t_lo, t_hi = (problem.goal.theta0, problem.goal.theta0) if window is None else (window.lo, window.hi)
     u0, w0 = warm.padded(shape)
@@ -311,7 +307,7 @@ def optimise_family(
         cert = path.certify()
         if not cert.satisfied or not limits.has_ranges:
             return cert.satisfied
-        return not ranges_broken(problem, limits, unit_segment(problem, path), cert.as_certificate())
+        return not step.ranges_broken(problem, limits, unit_segment(problem, path), cert.as_certificate())
 
     z = driver.solve_stages(
         nlp.nlp, run, settings.deadline, margin=settings.margin,
@@ -355,7 +351,9 @@ def optimise_family(
         warm_path = FamilyPath.of(problem, shape, u0, w0, float(z0[nlp.n_z - 2]))
         warm_cert = warm_path.certify()
         warm_seg = unit_segment(problem, warm_path)
-        if warm_cert.satisfied and not ranges_broken(problem, limits, warm_seg, warm_cert.as_certificate()):
+        if warm_cert.satisfied and not step.ranges_broken(
+            problem, limits, warm_seg, warm_cert.as_certificate()
+        ):
             warm_seg, warm_cost = finish_segment(problem, warm_path, objective, limits, duration)
             if warm_cost < cost * (1.0 - _KEEP_TOL):
                 path, cert, seg, cost, kept = warm_path, warm_cert, warm_seg, warm_cost, True
