@@ -21,6 +21,7 @@ import pytest
 
 import solver
 from solver import AttitudeWindow, Limits, Method, Objective, PlanResult, PlanStatus, SingleStepProblem
+from solver.nlp_step import edge_flags, x_window
 from solver.segments import Trajectory
 from tests.paper_cases import CASES, TABLE1
 from tests.solver.independent import TABLE1 as TABLE1_PARAMS
@@ -228,3 +229,19 @@ def test_binding_keep_out_disc() -> None:
     inside = re.search(r"comes ([0-9.e-]+) m inside the keep-out radius 0.99 m", paper.message)
     assert inside is not None, paper.message
     assert 0.0 < float(inside.group(1)) < radius
+
+
+def test_the_x_window_without_limits_is_the_old_symmetric_bound() -> None:
+    # unlimited requests keep today's NLP: |x| <= 1 − min(margin, (1 − max |cos q2| at the ends)/2),
+    # bit for bit; with a band the window shrinks by the same capped margin from its ends
+    for name in ("A", "B"):
+        problem = SingleStepProblem(TABLE1, *CASES[name])
+        ends = max(abs(math.cos(problem.q2_in)), abs(math.cos(problem.q2_fin)))
+        for margin in (0.0, 1e-3, 0.2, 0.49):
+            upper = 1.0 - min(margin, 0.5 * (1.0 - ends))
+            assert x_window(problem, margin) == (-upper, upper)
+        assert edge_flags(problem, None, goal_fixed=True) == (0.0,) * 8
+    band = solver.x_band(TABLE1, Limits(q2=(r(20.0), r(90.0))))  # example A's goal on the range's end
+    problem = SingleStepProblem(TABLE1, *CASES["A"], band)
+    assert x_window(problem, 1e-3) == (band.lo, band.hi)  # no room at the goal: no margin
+    assert edge_flags(problem, None, goal_fixed=True) == (0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
