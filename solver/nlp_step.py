@@ -85,25 +85,27 @@ EDGE_TOL = 1e-9
 
 
 def edge_flags(
-    problem: SingleStepProblem, q1: tuple[float, float] | None, goal_fixed: bool
+    problem: SingleStepProblem, q1: tuple[float, float] | None, goal_fixed: bool, near: float = EDGE_TOL
 ) -> tuple[float, ...]:
-    """1.0 where an end of the step lies on a limit (within :data:`EDGE_TOL`), else 0.0, in the order
-    of :func:`edge_rows`: x at the start on the band's lo, hi, at the goal on lo, hi; then q1 likewise
-    (the goal's q1 only with a fixed θ0_fin). There no margin is possible, and the rows make x (q1)
-    leave the end into the range, so that it does not cross the limit between the NLP's nodes."""
+    """1.0 where an end of the step lies on a limit (within ``near``, at least :data:`EDGE_TOL`), else
+    0.0, in the order of :func:`edge_rows`: x at the start on the band's lo, hi, at the goal on lo, hi;
+    then q1 likewise (the goal's q1 only with a fixed θ0_fin). There the margin is capped (or none), and
+    the rows make x (q1) leave the end into the range, so that it does not cross the limit between the
+    NLP's nodes."""
+    near = max(near, EDGE_TOL)
     band = problem.band
     flags = []
     for x in (math.cos(problem.q2_in), math.cos(problem.q2_fin)):
         flags += [
-            abs(x - band.lo) <= EDGE_TOL and band.lo > -1.0,
-            abs(x - band.hi) <= EDGE_TOL and band.hi < 1.0,
+            abs(x - band.lo) <= near and band.lo > -1.0,
+            abs(x - band.hi) <= near and band.hi < 1.0,
         ]
     ends = [problem.start.theta1 - problem.start.theta0, problem.goal.theta1 - problem.goal.theta0]
     for i, q in enumerate(ends):
         if q1 is None or (i == 1 and not goal_fixed):
             flags += [False, False]
         else:
-            flags += [abs(q - q1[0]) <= EDGE_TOL, abs(q - q1[1]) <= EDGE_TOL]
+            flags += [abs(q - q1[0]) <= near, abs(q - q1[1]) <= near]
     return tuple(1.0 if f else 0.0 for f in flags)
 
 

@@ -196,10 +196,9 @@ def optimise_single_step(
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
 
-    edges = edge_flags(problem, limits.q1, goal_fixed=window is None)
-
     def params(margin: float, taus: np.ndarray[Any, np.dtype[np.float64]]) -> list[float]:
         xw, q1 = x_window(problem, margin), q1_window(problem, limits.q1, margin, goal_fixed=window is None)
+        edges = edge_flags(problem, limits.q1, goal_fixed=window is None, near=margin)
         return pack_step(nlp.params, problem, b4_scale, t_nlp, xw, tref, rlim, taus, q1, edges)
 
     if window is None:

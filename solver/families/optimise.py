@@ -258,13 +258,12 @@ def optimise_family(
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
 
-    edges = step.edge_flags(problem, limits.q1, goal_fixed=window is None)
-
     def base(margin: float, taus: Any) -> list[float]:
         xw, q1 = (
             step.x_window(problem, margin),
             step.q1_window(problem, limits.q1, margin, goal_fixed=window is None),
         )
+        edges = step.edge_flags(problem, limits.q1, goal_fixed=window is None, near=margin)
         return step.pack_step(nlp.params, problem, a_scale, t_nlp, xw, tref, rlim, taus, q1, edges)
 
     t_lo, t_hi = (problem.goal.theta0, problem.goal.theta0) if window is None else (window.lo, window.hi)

@@ -245,3 +245,17 @@ def test_the_x_window_without_limits_is_the_old_symmetric_bound() -> None:
     problem = SingleStepProblem(TABLE1, *CASES["A"], band)
     assert x_window(problem, 1e-3) == (band.lo, band.hi)  # no room at the goal: no margin
     assert edge_flags(problem, None, goal_fixed=True) == (0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def test_binding_q1_range_just_inside_the_start() -> None:
+    # a random request whose min_peak_torque step dips 0.025° below its start's q1 right after leaving
+    # it; a range halfway into the dip leaves the start 0.013° of room, less than the NLP's margin
+    start = solver.JointConfig(r(23.451079661922787), r(94.22966039081696), r(-59.094557557018526))
+    goal = solver.JointConfig(r(14.353113617031772), r(106.63943529967818), r(-8.606472755450328))
+    free = solver.plan(start, goal, method=Method.SINGLE_STEP)
+    assert free.plan is not None
+    dip, _, _, _ = _ranges(free.plan.trajectory)
+    q1_start = start.theta1 - start.theta0
+    assert q1_start - dip > r(0.02)
+    limits = Limits(q1=(0.5 * (dip + q1_start), q1_start + r(80.0)))
+    _keeps(solver.plan(start, goal, method=Method.SINGLE_STEP, limits=limits), limits)
