@@ -18,7 +18,9 @@ same requests and objectives with a q2 range, each request's endpoint q2 hull wi
 side within its branch (for example A exactly the issue's [20°, 100°]), so that it binds wherever the
 unlimited step swings the elbow further; and example A with θ0_fin in [-10°, 10°] and a binding
 q1 range [-65°, 90°] (its unlimited min_peak_torque plan ends at q1 = -70°). ``ratio_limited_*`` are the
-medians over the same requests, limited over unlimited; ``limited_failures`` counts refusals.
+medians over the same requests, limited over unlimited; ``*_paired`` the median of per-request ratios
+(each limited request timed right after the same one without limits), ``*_paired_planned`` that over
+the requests the limited plan succeeds on; ``limited_failures`` counts refusals.
 
 Run: ``.venv/bin/python bench/plan_latency.py [--requests 100] [--out bench/results/plan_latency.json]``.
 """
@@ -202,15 +204,22 @@ def limited_rows(
         group = family_cases if name.startswith("family") else cases
         for s, g in group[:3]:  # warm up the limited NLPs
             solver.plan(s, g, **limited(kw, s, g))  # type: ignore[arg-type]
-        lat = []
-        for s, g in group:
+        lat, pairs, kept = [], [], []
+        for s, g in group:  # each limited request right after the same one without limits
+            free_s = timed(partial(solver.plan, s, g, **request(kw, s, g)))  # type: ignore[arg-type]
             t0 = time.perf_counter()
             res = solver.plan(s, g, **limited(kw, s, g))  # type: ignore[arg-type]
             lat.append(time.perf_counter() - t0)
+            pairs.append(lat[-1] / free_s)
+            if res.success:
+                kept.append(pairs[-1])
             failed += not res.success
         out[f"plan_limited_{name}"] = summary(lat)
         free = results[f"plan_{name}"]["median_ms"]  # type: ignore[index]
         out[f"ratio_limited_{name}"] = out[f"plan_limited_{name}"]["median_ms"] / free  # type: ignore[index]
+        # per request, limited over unlimited (interleaved): all requests, and those a plan keeps
+        out[f"ratio_limited_{name}_paired"] = float(np.median(pairs))
+        out[f"ratio_limited_{name}_paired_planned"] = float(np.median(kept)) if kept else math.nan
     start, goal = EXAMPLES["A"]
     window = solver.AttitudeWindow(math.radians(-10.0), math.radians(10.0))
     q1 = Limits(q1=(math.radians(-65.0), math.radians(90.0)))
