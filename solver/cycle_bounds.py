@@ -14,8 +14,10 @@ steps) attain it, each turning the base by g·S = 2hS, and the final three-step 
 remaining h|Δθ1| exactly. So the least number of cycles is the least n with |E| <= h(2nS + |Δθ1|):
 ``least_cycles``. For the Table 1 system, q2 in [0, π] and S = 90°, g·S = 4 α3/α0 · π/2 ≈ 72°.
 
-Joint ranges are parameters (:class:`CycleRange`): today q2 spans [0, π] on the positive elbow branch and
-[−π, 0] on the negative one; a narrower range, or a shoulder range bounding ``max_sweep``, plugs in here.
+Joint ranges are parameters (:class:`CycleRange`): without limits q2 spans [0, π] on the positive elbow
+branch and [−π, 0] on the negative one; with a q2 range and a keep-out disc (docs/method.md fact 8,
+:meth:`CycleRange.for_limits`) it spans the range, cut to |q2| <= acos of the disc's least x, so the
+rectangles run at the x band's ends: (2 α3/α0)(x_hi − x_lo)·S per cycle, and more cycles are needed.
 """
 
 from __future__ import annotations
@@ -25,8 +27,10 @@ from dataclasses import dataclass
 from enum import Enum
 
 from solver.errors import InputError
+from solver.joint_limits import keep_out_x
 from solver.kinematics import JointConfig
 from solver.model import System
+from solver.problem import Limits
 
 __all__ = [
     "Attitude",
@@ -86,6 +90,26 @@ class CycleRange:
     def for_start(cls, start: JointConfig, max_sweep: float = math.pi) -> CycleRange:
         """The range of the start's elbow branch (the sign of q2 decides; q2 = 0 counts as positive)."""
         return cls.for_branch(1 if start.q2 >= 0.0 else -1, max_sweep)
+
+    @classmethod
+    def for_limits(
+        cls, system: System, start: JointConfig, limits: Limits, max_sweep: float = math.pi
+    ) -> CycleRange:
+        """The range cycles may use under ``limits``: the q2 range if given (its branch; validated to hold
+        the start), else the start's branch, with |q2| cut to acos of the keep-out disc's least x
+        (:func:`solver.joint_limits.keep_out_x`) so that the end effector stays out of the disc."""
+        if limits.q2 is not None:
+            lo, hi = limits.q2
+            sigma = 1 if lo >= 0.0 else -1
+        else:
+            base = cls.for_start(start, max_sweep)
+            lo, hi, sigma = base.q2_lo, base.q2_hi, (1 if base.q2_hi > 0.0 else -1)
+        if limits.keep_out_radius is not None:
+            least = keep_out_x(system, limits.keep_out_radius)
+            if least > -1.0:
+                cap = math.acos(min(1.0, least))
+                lo, hi = (lo, min(hi, cap)) if sigma > 0 else (max(lo, -cap), hi)
+        return cls(lo, max(lo, hi), max_sweep)
 
     @property
     def q2_cos_max(self) -> float:
@@ -190,13 +214,20 @@ class CycleReport:
 
 
 def window_target(
-    window_lo: float, window_hi: float, start: JointConfig, goal: JointConfig, system: System
+    window_lo: float,
+    window_hi: float,
+    start: JointConfig,
+    goal: JointConfig,
+    system: System,
+    rng: CycleRange | None = None,
 ) -> float:
     """The θ0_fin [rad] a multi-cycle manoeuvre aims at for a window: its point nearest the middle of the
-    tight bounds (the fewest cycles; none when the window meets the bounds)."""
+    tight bounds over ``rng``'s elbow range (default: the start's branch; the fewest cycles, none when
+    the window meets the bounds)."""
     k = system.coefficients
     d1 = goal.theta1 - start.theta1
-    middle = start.theta0 + k.delta_theta02(start.q2, goal.q2) + 0.5 * (k.f1(1.0) + k.f1(-1.0)) * d1
+    mid = cycle_capacity(system, rng if rng is not None else CycleRange.for_start(start)).f1_mid
+    middle = start.theta0 + k.delta_theta02(start.q2, goal.q2) + mid * d1
     return min(window_hi, max(window_lo, middle))
 
 

@@ -104,10 +104,10 @@ class PlanningProblem:
         fixed = self.goal_attitude is None and self.attitude is Attitude.ANGLE
         check_ranges(self.system, self.limits, start, goal, goal_theta0=fixed)
         if self.attitude is Attitude.ORIENTATION:
-            rng = CycleRange.for_start(start, self.max_sweep)
+            rng = CycleRange.for_limits(self.system, start, self.limits, self.max_sweep)
             plain = replace(self, start=start, attitude=Attitude.ANGLE)
             return plan_orientation(self.system, start, goal, rng, self.method, plain.solve_for)
-        bounds = base_rotation_bounds(self.system, start, goal)
+        bounds = base_rotation_bounds(self.system, start, goal, x_band(self.system, self.limits))
         refusal = self._prefilter(start, goal, bounds)
         cycles = self.method is Method.MULTI_STEP or (
             refusal is not None and self.method is Method.AUTO and self.allow_cycles
@@ -167,14 +167,16 @@ class PlanningProblem:
     def _multi_step(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
         """The multi-cycle manoeuvre; with a θ0_fin window, to the window's point nearest the reach."""
         target = goal.theta0
+        rng = CycleRange.for_limits(self.system, start, self.limits, self.max_sweep)
         if self.goal_attitude is not None:
-            target = window_target(self.goal_attitude.lo, self.goal_attitude.hi, start, goal, self.system)
+            w = self.goal_attitude
+            target = window_target(w.lo, w.hi, start, goal, self.system, rng)
         return plan_multi_step(
             self.system,
             start,
             JointConfig(target, goal.theta1, goal.theta2),
             bounds,
-            rng=CycleRange.for_start(start, self.max_sweep),
+            rng=rng,
             objective=self.objective,
             limits=self.limits,
             duration=self.duration,

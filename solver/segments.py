@@ -31,6 +31,7 @@ __all__ = [
     "SegmentKind",
     "Trajectory",
     "peak_of",
+    "q1_extent",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -315,6 +316,28 @@ def peak_of(samples: FloatArray) -> float:
         if curvature < 0.0:
             top = max(top, top - (y0 - y2) ** 2 / (8.0 * curvature))
     return top
+
+
+def q1_extent(seg: Segment) -> tuple[float, float]:
+    """(min, max) of the shoulder angle q1 = θ1 − θ0 over a step [rad]: exact for the locked-elbow step
+    (q1 affine in θ1) and the elbow step (θ1 held; θ0 = θ0_in + F(q2) − F(q2_in) has its interior
+    extremes where f2(cos q2) = 0, cos q2 = −α2/α3, docs/method.md fact 3); other steps are sampled at
+    :data:`PEAK_GRID` instants."""
+    if isinstance(seg, LockedElbowSegment):
+        a = seg.theta1_start - seg.theta0_start
+        b = seg.theta1_start + seg.delta_theta1 - seg.theta0_end
+        return min(a, b), max(a, b)
+    if isinstance(seg, ElbowSegment):
+        k = seg.k
+        lo_q, hi_q = sorted((seg.q2_start, seg.q2_end))
+        qs = [seg.q2_start, seg.q2_end]
+        if k.alpha3 > 0.0 and abs(k.alpha2) <= k.alpha3:
+            turn = math.acos(-k.alpha2 / k.alpha3)
+            qs += [q for q in (turn, -turn) if lo_q < q < hi_q]
+        values = [seg.theta1 - seg.theta0_start - k.delta_theta02(seg.q2_start, q) for q in qs]
+        return min(values), max(values)
+    m = seg.evaluate(np.linspace(0.0, seg.duration, PEAK_GRID))
+    return float(np.min(m.q1)), float(np.max(m.q1))
 
 
 def _shift(m: Motion, t0: float) -> Motion:

@@ -3,33 +3,49 @@
 (i) q2: q2_in → q2* with θ1 held, (ii) θ1: θ1_in → θ1_fin with q2 ≡ q2*, (iii) q2: q2* → q2_fin with
 θ1 held. The base turns by Δθ02 (fact 3, path independent) plus f1(cos q2*)·Δθ1, so choosing
 cos q2* = c* reaches every Δθ0 in the tight bounds exactly. Each step is a rest-to-rest quintic.
+
+With joint limits (docs/method.md fact 8) c* lies in the x band of the q2 range and the keep-out disc, so
+the reachable Δθ0 are the limit-aware tight bounds. The elbow steps move q2 monotonically between values
+in the range (on its branch), or, with a keep-out disc alone, through q2 = 0 (x = 1, the arm stretched)
+when the elbow changes sign, never through π: x stays in the band. A shoulder range q1 is kept where the
+path has freedom (the sign of q2*, the attitude within a window); the planner checks it densely.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import simpson
 from scipy.optimize import minimize_scalar
 
-from solver.bounds import BaseRotationBounds
+from solver.bounds import BOUND_TOL, BaseRotationBounds, Interval, base_rotation_bounds
 from solver.certificate import Certificate
+from solver.joint_limits import LIMIT_TOL, XBand, x_band
 from solver.kinematics import JointConfig
 from solver.model import Coefficients, System
 from solver.objectives import criterion, split_durations
 from solver.problem import AttitudeWindow, Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
-from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory, peak_of
+from solver.segments import (
+    PEAK_GRID,
+    ElbowSegment,
+    LockedElbowSegment,
+    Segment,
+    Trajectory,
+    peak_of,
+    q1_extent,
+)
 from solver.single_step import ROTATION_TOL, exact_cos_range
 
 __all__ = [
     "ThreeStepManoeuvre",
     "best_three_step",
     "plan_three_step_optimised",
+    "q1_excess",
     "q2_star_candidates",
     "split_durations",
 ]
@@ -38,22 +54,51 @@ __all__ = [
 STEP_TOL = ROTATION_TOL
 
 
-def cos_q2_star(system: System, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> float:
-    """c* = cos q2* such that Δθ02 + f1(c*) Δθ1 = Δθ0 (clipped to [−1, 1] within the tolerance)."""
+def cos_q2_star(
+    system: System,
+    start: JointConfig,
+    goal: JointConfig,
+    bounds: BaseRotationBounds,
+    band: XBand | None = None,
+) -> float:
+    """c* = cos q2* such that Δθ02 + f1(c*) Δθ1 = Δθ0, clipped to the x ``band`` (default [−1, 1]): the
+    caller keeps Δθ0 within the tight bounds over that band, so the clip only removes rounding."""
+    band = band if band is not None else XBand()
     k = system.coefficients
     d_theta0 = goal.theta0 - start.theta0
     c = (-k.alpha0 * (d_theta0 - bounds.delta_theta02) / bounds.delta_theta1 - k.alpha1 - k.alpha2) / (
         2.0 * k.alpha3
     )
-    return min(1.0, max(-1.0, c))
+    return min(band.hi, max(band.lo, c))
 
 
-def q2_star_candidates(start: JointConfig, goal: JointConfig, c_star: float) -> list[float]:
-    """The q2* with cos q2* = c*: both signs (one if q2* is 0), the shorter total elbow travel first."""
+def q2_star_candidates(
+    start: JointConfig,
+    goal: JointConfig,
+    c_star: float,
+    q2_range: tuple[float, float] | None = None,
+) -> list[float]:
+    """The q2* with cos q2* = c*: both signs (one if q2* is 0), the shorter total elbow travel first.
+    With a ``q2_range`` [rad] (on one branch) only the q2* on that branch, clamped into the range."""
     q2_in, q2_fin = start.q2, goal.q2
     mag = math.acos(c_star)
+    if q2_range is not None:
+        lo, hi = q2_range
+        return [min(hi, max(lo, mag if lo >= 0.0 else -mag))]
     cands = [mag] if mag == 0.0 else [mag, -mag]
     return sorted(cands, key=lambda q: (abs(q - q2_in) + abs(q2_fin - q), -q * (q2_in + q2_fin)))
+
+
+def q1_excess(steps: Sequence[Segment], q1_range: tuple[float, float] | None) -> float:
+    """How far [rad] the shoulder angle q1 of ``steps`` leaves ``q1_range`` (0: inside, or no range),
+    from the exact extent of each step (:func:`solver.segments.q1_extent`)."""
+    if q1_range is None:
+        return 0.0
+    worst = 0.0
+    for seg in steps:
+        lo, hi = q1_extent(seg)
+        worst = max(worst, q1_range[0] - lo, hi - q1_range[1])
+    return worst
 
 
 def three_unit_steps(
@@ -147,21 +192,27 @@ def best_three_step(
     objective: Objective = Objective.MIN_PEAK_TORQUE,
     limits: Limits | None = None,
 ) -> tuple[ThreeStepManoeuvre, list[float], float]:
-    """The q2* sign and time split of least cost for the goal's θ0: (manoeuvre, durations, cost)."""
+    """The q2* sign and time split of least cost for the goal's θ0: (manoeuvre, durations, cost).
+
+    With ``limits``, cos q2* lies in their x band and q2* on the q2 range's branch; among the q2* signs,
+    one that keeps the q1 range comes first (then the cost), else the one that misses it least."""
     limits = limits or Limits()
     if abs(bounds.delta_theta1) <= ROTATION_TOL:
         cands = [start.q2]
     else:
-        cands = q2_star_candidates(start, goal, cos_q2_star(system, start, goal, bounds))
-    best: tuple[float, ThreeStepManoeuvre, list[float]] | None = None
+        c_star = cos_q2_star(system, start, goal, bounds, x_band(system, limits))
+        cands = q2_star_candidates(start, goal, c_star, limits.q2)
+    best: tuple[float, float, ThreeStepManoeuvre, list[float]] | None = None
     for q2_star in cands:
         man = ThreeStepManoeuvre(system, start, goal, q2_star)
+        miss = q1_excess(man.unit_steps, limits.q1)
+        miss = miss if miss > LIMIT_TOL else 0.0
         durations = man.durations(objective, duration, limits)
         value = man.cost(objective, durations, limits)
-        if best is None or value < best[0]:
-            best = (value, man, durations)
+        if best is None or (miss, value) < (best[0], best[1]):
+            best = (miss, value, man, durations)
     assert best is not None
-    return best[1], best[2], best[0]
+    return best[2], best[3], best[1]
 
 
 def plan_three_step_optimised(
@@ -177,18 +228,30 @@ def plan_three_step_optimised(
     samples: int,
 ) -> PlanResult:
     """The three-step manoeuvre for resolved endpoints within the tight bounds, q2* and the split chosen
-    by ``objective``. With a θ0_fin window, θ0_fin is chosen in it (bounded scalar minimisation)."""
+    by ``objective``. With a θ0_fin window, θ0_fin is chosen in it (bounded scalar minimisation; with a
+    q1 range, an attitude whose manoeuvre keeps it is preferred). ``limits`` confine q2* to their x band:
+    a target outside the limit-aware tight bounds is refused (``limits_infeasible``)."""
+    band = x_band(system, limits)
+    reach = base_rotation_bounds(system, start, goal, band).tight if not band.is_full else bounds.tight
     if window is None or abs(bounds.delta_theta1) <= ROTATION_TOL:
-        target = goal.theta0 if window is None else start.theta0 + bounds.tight.lo
+        target = goal.theta0 if window is None else start.theta0 + reach.lo
+        if window is None and not reach.contains(target - start.theta0, BOUND_TOL):
+            return _out_of_band(target - start.theta0, reach, bounds)
         g = JointConfig(target, goal.theta1, goal.theta2)
         man, durations, _ = best_three_step(system, start, g, bounds, duration, objective, limits)
         return build_three_step(man, durations, samples, bounds)
-    lo = max(window.lo, start.theta0 + bounds.tight.lo)
-    hi = min(window.hi, start.theta0 + bounds.tight.hi)
+    lo = max(window.lo, start.theta0 + reach.lo)
+    hi = min(window.hi, start.theta0 + reach.hi)
+    if lo > hi + BOUND_TOL:
+        nearest = window.lo if window.lo > hi else window.hi
+        return _out_of_band(nearest - start.theta0, reach, bounds)
+
+    def best_at(theta: float) -> tuple[ThreeStepManoeuvre, list[float], float]:
+        return best_three_step(system, start, JointConfig(theta, goal.theta1, goal.theta2), bounds, duration,
+                               objective, limits)  # fmt: skip
 
     def cost(theta: float) -> float:
-        g = JointConfig(theta, goal.theta1, goal.theta2)
-        return best_three_step(system, start, g, bounds, duration, objective, limits)[2]
+        return best_at(theta)[2]
 
     if hi - lo <= 1e-9:
         theta = 0.5 * (lo + hi)
@@ -198,9 +261,48 @@ def plan_three_step_optimised(
         for edge in (lo, hi):  # the optimum may sit on the window's edge
             if cost(edge) < cost(theta):
                 theta = edge
+        if limits.q1 is not None:
+            theta = _keep_q1(theta, lo, hi, best_at, limits.q1)
     g = JointConfig(theta, goal.theta1, goal.theta2)
     man, durations, _ = best_three_step(system, start, g, bounds, duration, objective, limits)
     return build_three_step(man, durations, samples, bounds)
+
+
+#: Attitudes of a θ0_fin window scanned for one whose manoeuvre keeps the q1 range.
+Q1_SCAN = 41
+
+
+def _keep_q1(
+    theta: float,
+    lo: float,
+    hi: float,
+    best_at: Callable[[float], tuple[ThreeStepManoeuvre, list[float], float]],
+    q1_range: tuple[float, float],
+) -> float:
+    """``theta`` if its manoeuvre keeps ``q1_range``; else, of :data:`Q1_SCAN` attitudes in [lo, hi], the
+    cheapest that keeps it, or the one that misses it least."""
+
+    def key(t: float) -> tuple[float, float]:
+        man, _, value = best_at(t)
+        miss = q1_excess(man.unit_steps, q1_range)
+        return (miss if miss > LIMIT_TOL else 0.0, value)
+
+    if key(theta)[0] == 0.0:
+        return theta
+    return min((float(t) for t in np.linspace(lo, hi, Q1_SCAN)), key=key)
+
+
+def _out_of_band(d_theta0: float, reach: Interval, bounds: BaseRotationBounds) -> PlanResult:
+    """The refusal of a Δθ0 the x band of the limits puts out of reach of the three-step manoeuvre."""
+    d = math.degrees
+    miss = reach.lo - d_theta0 if d_theta0 < reach.lo else d_theta0 - reach.hi
+    status = PlanStatus.LIMITS_INFEASIBLE
+    return PlanResult(
+        status,
+        f"{status.message}: with the q2 range and keep-out radius, three steps reach Δθ0 in "
+        f"[{d(reach.lo):.6g}°, {d(reach.hi):.6g}°]; Δθ0 = {d(d_theta0):.6g}° misses it by {d(miss):.6g}°",
+        bounds,
+    )
 
 
 def build_three_step(
