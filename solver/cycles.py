@@ -19,28 +19,22 @@ shortest time under the limits; for the torque objectives the steps share the gi
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-import numpy as np
-import numpy.typing as npt
-from scipy.optimize import minimize_scalar
-
 from solver.bounds import BaseRotationBounds
 from solver.certificate import Certificate
 from solver.cycle_bounds import CycleRange, cycle_capacity, least_cycles, orientation_targets
+from solver.cycle_search import SearchSpec, best_choice, step_stats
 from solver.kinematics import JointConfig
 from solver.model import System
 from solver.objectives import criterion
 from solver.problem import Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
-from solver.segments import PEAK_GRID, ElbowSegment, LockedElbowSegment, Segment, Trajectory, peak_of
+from solver.segments import ElbowSegment, LockedElbowSegment, Segment, Trajectory
 from solver.single_step import exact_cos_range
 from solver.three_step import STEP_TOL, StepStats, three_unit_steps
-
-FloatArray = npt.NDArray[np.float64]
 
 __all__ = [
     "CycleDesign",
@@ -57,9 +51,6 @@ REACH_TOL = 1e-9
 MAX_CYCLES = 100
 #: cos q2* this close [dimensionless] to an end of its range is taken as that end.
 SNAP_TOL = 1e-12
-#: Instants per step while searching the remainder sweep (peaks refined by a parabola, error O(h⁴)); the
-#: chosen manoeuvre's durations use :data:`~solver.segments.PEAK_GRID`.
-SEARCH_GRID = 201
 
 
 @dataclass(frozen=True)
@@ -164,35 +155,6 @@ def _final_approach(
     return three_unit_steps(k, mid.theta0, (mid.theta1, goal.theta1), q2_mid, q_star, q2_goal)
 
 
-def _simpson_weights(n: int) -> FloatArray:
-    """Composite Simpson weights on n (odd) evenly spaced instants of [0, 1]."""
-    w = np.ones(n)
-    w[1:-1:2], w[2:-1:2] = 4.0, 2.0
-    return w / (3.0 * (n - 1))
-
-
-def _stats(seg: Segment, cache: dict[tuple[object, ...], StepStats], grid: int = PEAK_GRID) -> StepStats:
-    """Peaks and ∫τ² of a unit-duration step on ``grid`` (odd) instants. They do not depend on θ0, so
-    steps that differ only there share one entry; a sweep with q2 held at 0 or ±π (sin q2 = 0) has
-    torques and rates proportional to its sweep Δ (and ∫τ² to Δ²), so all such share the unit one."""
-    delta = float(getattr(seg, "delta_theta1", 0.0))
-    scale = 1.0
-    if isinstance(seg, LockedElbowSegment) and abs(math.sin(seg.q2_star)) <= 1e-15 and delta != 0.0:
-        scale, delta = abs(delta), math.copysign(1.0, delta)
-        seg = dataclasses.replace(seg, delta_theta1=delta)
-    key = (type(seg).__name__, seg.q2_start, seg.q2_end, delta, grid)
-    if key not in cache:
-        m = seg.evaluate(np.linspace(0.0, seg.duration, grid))
-        energy = float(np.dot(_simpson_weights(grid), m.tau1**2 + m.tau2**2)) * seg.duration
-        cache[key] = StepStats((peak_of(m.tau1), peak_of(m.tau2)), (peak_of(m.d_q1), peak_of(m.d_q2)), energy)
-    st = cache[key]
-    if scale == 1.0:
-        return st
-    return StepStats(
-        (st.tau[0] * scale, st.tau[1] * scale), (st.rate[0] * scale, st.rate[1] * scale), st.energy * scale**2
-    )
-
-
 def plan_multi_step(
     system: System,
     start: JointConfig,
@@ -232,53 +194,18 @@ def plan_multi_step(
             bounds,
         )
     cache: dict[tuple[object, ...], StepStats] = {}
-    full = [rng.max_sweep] * max(0, n - 1)
 
-    def build(remainder: float, plus_first: bool) -> CycleDesign | None:
-        return design_cycles(system, start, goal, [*full, remainder] if n > 0 else [], rng, plus_first)
+    def build(sweeps: Sequence[float], plus_first: bool) -> Sequence[Segment] | None:
+        design = design_cycles(system, start, goal, sweeps, rng, plus_first)
+        return None if design is None else design.steps
 
-    def cost(remainder: float, plus_first: bool) -> float:
-        design = build(remainder, plus_first)
-        if design is None:
-            return math.inf
-        stats = [_stats(s, cache, SEARCH_GRID) for s in design.steps]
-        rule = criterion(objective)
-        return rule.step_cost(stats, rule.split(stats, duration, limits), limits)
-
-    # Both orders of a cycle's sweeps (forward first or back first), each with its best remainder.
-    best: tuple[float, float, bool] = (math.inf, 0.0, True)
-    for plus_first in (True, False) if n > 0 else (True,):
-        remainder = 0.0
-        if n > 0:
-            width = cap.half_width * abs(d1)
-            base = rng.max_sweep * (n - 1)
-            lo = max(0.0, (abs(excess) - width) / cap.gain - base)
-            hi = min(rng.max_sweep, (abs(excess) + width) / cap.gain - base)
-            remainder = _minimise(functools.partial(_flip, cost, plus_first), lo, hi)
-        value = cost(remainder, plus_first)
-        if value < best[0] or best[0] == math.inf:
-            best = (value, remainder, plus_first)
-    design = build(best[1], best[2])
+    spec = SearchSpec(cap, excess, d1, objective, limits, duration, MAX_CYCLES)
+    choice = best_choice(build, spec, n, cache)
+    design = design_cycles(system, start, goal, choice.sweeps, rng, choice.plus_first)
     if design is None or abs(design.theta0_end - goal.theta0) > REACH_TOL * max(1.0, abs(goal.theta0)):
         return PlanResult(PlanStatus.SOLVER_FAILED, "the multi-cycle manoeuvre misses the goal", bounds)
-    durations = criterion(objective).split([_stats(s, cache) for s in design.steps], duration, limits)
+    durations = criterion(objective).split([step_stats(s, cache) for s in design.steps], duration, limits)
     return build_multi_step(design, start, goal, durations, samples, bounds)
-
-
-def _flip(cost: Callable[[float, bool], float], plus_first: bool, remainder: float) -> float:
-    return cost(remainder, plus_first)
-
-
-def _minimise(cost: Callable[[float], float], lo: float, hi: float) -> float:
-    """The argmin of ``cost`` on [lo, hi]: the best of a coarse grid, then a bounded search around it."""
-    if hi - lo <= 1e-9:
-        return 0.5 * (lo + hi)
-    grid = np.linspace(lo, hi, 7)
-    values = [float(cost(float(x))) for x in grid]
-    i = int(np.argmin(values))
-    a, b = float(grid[max(0, i - 1)]), float(grid[min(grid.size - 1, i + 1)])
-    res = minimize_scalar(cost, bounds=(a, b), method="bounded", options={"xatol": 1e-3 * (hi - lo)})
-    return float(res.x) if float(res.fun) < values[i] else float(grid[i])
 
 
 def build_multi_step(
