@@ -18,7 +18,7 @@ import solver
 from solver import JointConfig, Limits, Method, Objective, PlanStatus
 from tests.solver.checks import ok_plan
 from tests.solver.independent import TABLE1, deg, reference_coefficients
-from tests.solver.limit_checks import assert_keeps
+from tests.solver.limit_extent import assert_keeps
 from tests.solver.test_cycles import START_A, TORQUE, assert_plan_checks, goal_a, reference_least
 
 REF = reference_coefficients(TABLE1)
