@@ -13,13 +13,16 @@ from __future__ import annotations
 import math
 
 import pytest
+from hypothesis import assume, given, note, settings
+from hypothesis import strategies as st
 
 import solver
 from solver import JointConfig, Limits, Method, Objective, PlanStatus
-from tests.solver.checks import ok_plan
-from tests.solver.independent import TABLE1, deg, reference_coefficients
+from tests.solver.checks import assert_momentum_quadrature, ok_plan
+from tests.solver.independent import TABLE1, Ref, SystemParams, deg, make_system, reference_coefficients
 from tests.solver.limit_extent import assert_keeps
 from tests.solver.test_cycles import START_A, TORQUE, assert_plan_checks, goal_a, reference_least
+from tests.solver.test_properties import SETTINGS, valid_systems
 
 REF = reference_coefficients(TABLE1)
 #: Table 1's link lengths L1 = l1 + r1 and L2 = l2 + r2 [m].
@@ -34,15 +37,22 @@ def q2_of(j: JointConfig) -> float:
     return math.remainder(j.theta2 - j.theta1, 2.0 * math.pi)
 
 
-def band_least(start: JointConfig, goal: JointConfig, x_lo: float, x_hi: float, sweep: float) -> int:
+def band_least_for(
+    ref: Ref, start: JointConfig, goal: JointConfig, x_lo: float, x_hi: float, sweep: float
+) -> int:
     """The least count of cycles with cos q2 in [x_lo, x_hi]: f1 = f̄ − h ĉ over the band, h its half-width;
     the least n with |E| <= h (2 n S + |Δθ1|), E = Δθ0 − Δθ02 − f̄ Δθ1 (fact 7's argument, fact 8's band)."""
     d1 = goal.theta1 - start.theta1
-    f_mid = 0.5 * (REF.f1(x_lo) + REF.f1(x_hi))
-    h = 0.5 * (REF.f1(x_lo) - REF.f1(x_hi))
-    e = goal.theta0 - start.theta0 - REF.delta_theta02(q2_of(start), q2_of(goal)) - f_mid * d1
+    f_mid = 0.5 * (ref.f1(x_lo) + ref.f1(x_hi))
+    h = 0.5 * (ref.f1(x_lo) - ref.f1(x_hi))
+    e = goal.theta0 - start.theta0 - ref.delta_theta02(q2_of(start), q2_of(goal)) - f_mid * d1
     beyond = abs(e) - h * abs(d1)
-    return 0 if beyond <= 1e-9 else math.ceil(beyond / (2.0 * h * sweep) - 1e-9)
+    return 0 if beyond <= 1e-9 * max(1.0, abs(e)) else math.ceil(beyond / (2.0 * h * sweep) - 1e-9)
+
+
+def band_least(start: JointConfig, goal: JointConfig, x_lo: float, x_hi: float, sweep: float) -> int:
+    """:func:`band_least_for` for Table 1."""
+    return band_least_for(REF, start, goal, x_lo, x_hi, sweep)
 
 
 def keep_out_x(radius: float) -> float:
@@ -156,3 +166,67 @@ def test_orientation_with_a_q2_range_cycles_within_it() -> None:
     plan = ok_plan(result)
     assert math.remainder(plan.goal.theta0 - goal.theta0, 2.0 * math.pi) == pytest.approx(0.0, abs=1e-9)
     assert_keeps(plan, TABLE1, q2=Q2_RANGE)
+
+
+# --------------------------------------------------------------------------------------------------
+# Seeded random systems, ranges and targets
+
+
+@settings(SETTINGS, max_examples=30)
+@given(
+    valid_systems(min_l2=0.1),
+    st.sampled_from([1.0, -1.0]),
+    st.lists(st.floats(0.05, math.pi - 0.05), min_size=4, max_size=4, unique=True),
+    st.floats(-2.0, 2.0),
+    st.sampled_from([1.0, -1.0]),
+    st.one_of(st.sampled_from([0.0, 1.0, 2.0]), st.floats(0.0, 4.0)),
+    st.floats(0.5, math.pi),
+    st.one_of(st.none(), st.floats(0.0, 0.999)),
+)
+def test_random_cycles_within_random_limits_keep_them_with_the_formulas_count(
+    params: SystemParams,
+    sigma: float,
+    angles: list[float],
+    d1: float,
+    side: float,
+    beyond: float,
+    sweep: float,
+    keep_out: float | None,
+) -> None:
+    """Random systems, a random q2 range on a random branch holding both endpoints' q2, sometimes a
+    keep-out radius (a fraction of what the endpoints and the elbow allow), targets ``beyond`` largest
+    cycle rotations past a limit-aware tight bound: every plan uses the formula's count over the band,
+    reaches its goal (momentum by quadrature) and keeps the range and the disc at 20001 instants."""
+    ref = reference_coefficients(params)
+    system = make_system(params)
+    lo, q2_in, q2_fin, hi = sorted(angles)
+    q2_range = (lo, hi) if sigma > 0 else (-hi, -lo)
+    d1 = max(-sweep, min(sweep, d1))
+    start = JointConfig(0.3, 0.2, 0.2 + sigma * q2_in)
+    (_, _, l1, r1), (_, _, l2, r2) = params[1], params[2]
+    big1, big2 = l1 + r1, l2 + r2
+    x_lo, x_hi = math.cos(hi), math.cos(lo)
+    radius = None
+    if keep_out is not None:  # below the elbow's L1 and the end effector's distance at both endpoints
+        reach = math.sqrt(big1**2 + big2**2 + 2.0 * big1 * big2 * min(math.cos(q2_in), math.cos(q2_fin)))
+        radius = keep_out * min(big1, reach)
+        x_lo = max(x_lo, (radius**2 - big1**2 - big2**2) / (2.0 * big1 * big2))
+    h = 0.5 * (ref.f1(x_lo) - ref.f1(x_hi))
+    assume(h * sweep > 1e-3)  # at most a few thousand cycles' worth of rotation per radian
+    f_mid = 0.5 * (ref.f1(x_lo) + ref.f1(x_hi))
+    middle = ref.delta_theta02(sigma * q2_in, sigma * q2_fin) + f_mid * d1
+    d0 = middle + side * (h * abs(d1) + beyond * 2.0 * h * sweep)
+    goal = JointConfig(0.3 + d0, 0.2 + d1, 0.2 + d1 + sigma * q2_fin)
+    least = band_least_for(ref, start, goal, x_lo, x_hi, sweep)
+    assume(least <= 100)
+    limits = Limits(q2=q2_range, keep_out_radius=radius)
+    result = solver.plan(
+        start, goal, system=system, method=Method.MULTI_STEP, max_sweep=sweep, limits=limits, samples=51
+    )
+    plan = ok_plan(result)
+    note(f"cycles {plan.cycles}, least {least}, band [{x_lo}, {x_hi}]")
+    assert plan.cycles == least
+    scale = max(1.0, (ref.alpha1 + ref.alpha2 + 2 * ref.alpha3) / ref.alpha0, abs(goal.theta0))
+    assert abs(plan.goal.theta0 - goal.theta0) <= 1e-9 * scale
+    assert_momentum_quadrature(plan, ref, tol=1e-6 + 1e-9 * scale)
+    assert_keeps(plan, params, q2=q2_range, radius=radius)
