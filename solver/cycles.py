@@ -34,7 +34,8 @@ from solver.problem import Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import ElbowSegment, LockedElbowSegment, Segment, Trajectory
 from solver.single_step import exact_cos_range
-from solver.three_step import STEP_TOL, StepStats, three_unit_steps
+from solver.three_step import StepStats, three_unit_steps
+from solver.three_step_split import STEP_TOL
 
 __all__ = [
     "CycleDesign",

@@ -8,7 +8,8 @@ With joint limits (docs/method.md fact 8) c* lies in the x band of the q2 range 
 the reachable Δθ0 are the limit-aware tight bounds. The elbow steps move q2 monotonically between values
 in the range (on its branch), or, with a keep-out disc alone, through q2 = 0 (x = 1, the arm stretched)
 when the elbow changes sign, never through π: x stays in the band. A shoulder range q1 is kept where the
-path has freedom (the sign of q2*, the attitude within a window); the planner checks it densely.
+path has freedom (the sign of q2*, the split of θ1's rotation between two held elbow angles,
+:mod:`solver.three_step_split`, the attitude within a window); the planner checks it densely.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from solver.segments import (
     q1_extent,
 )
 from solver.single_step import ROTATION_TOL, exact_cos_range
+from solver.three_step_split import STEP_TOL, split_candidates, split_steps
 
 __all__ = [
     "ThreeStepManoeuvre",
@@ -49,9 +51,6 @@ __all__ = [
     "q2_star_candidates",
     "split_durations",
 ]
-
-#: Steps whose q2 or θ1 change is below this [rad] are left out.
-STEP_TOL = ROTATION_TOL
 
 
 def cos_q2_star(
@@ -133,16 +132,26 @@ class StepStats:
 
 
 class ThreeStepManoeuvre:
-    """The three steps for one q2*, with unit durations; :meth:`trajectory` scales them to a total."""
+    """The three steps for one q2*, with unit durations; :meth:`trajectory` scales them to a total.
+    ``steps`` (unit durations) replaces them, e.g. by the split variant of :func:`split_steps`."""
 
-    def __init__(self, system: System, start: JointConfig, goal: JointConfig, q2_star: float) -> None:
+    def __init__(
+        self,
+        system: System,
+        start: JointConfig,
+        goal: JointConfig,
+        q2_star: float,
+        steps: Sequence[Segment] | None = None,
+    ) -> None:
         self.system = system
         self.start = start
         self.goal = goal
         self.q2_star = q2_star
         k = system.coefficients
         q2_in = start.q2
-        steps = three_unit_steps(k, start.theta0, (start.theta1, goal.theta1), q2_in, q2_star, goal.q2)
+        if steps is None:
+            steps = three_unit_steps(k, start.theta0, (start.theta1, goal.theta1), q2_in, q2_star, goal.q2)
+        steps = list(steps)
         if not steps:  # start and goal coincide: hold still
             steps.append(ElbowSegment(k, start.theta0, start.theta1, q2_in, q2_in, 1.0))
         self.unit_steps = tuple(steps)
@@ -197,6 +206,7 @@ def best_three_step(
     With ``limits``, cos q2* lies in their x band and q2* on the q2 range's branch; among the q2* signs,
     one that keeps the q1 range comes first (then the cost), else the one that misses it least."""
     limits = limits or Limits()
+    c_star = 1.0
     if abs(bounds.delta_theta1) <= ROTATION_TOL:
         cands = [start.q2]
     else:
@@ -212,6 +222,16 @@ def best_three_step(
         if best is None or (miss, value) < (best[0], best[1]):
             best = (miss, value, man, durations)
     assert best is not None
+    if limits.q1 is not None and best[0] > 0.0 and abs(bounds.delta_theta1) > ROTATION_TOL:
+        for held, share in split_candidates(start, goal, c_star, x_band(system, limits), limits.q2):
+            steps = split_steps(system, start, goal, held, share)
+            man = ThreeStepManoeuvre(system, start, goal, held[0], steps)
+            miss = q1_excess(man.unit_steps, limits.q1)
+            miss = miss if miss > LIMIT_TOL else 0.0
+            durations = man.durations(objective, duration, limits)
+            value = man.cost(objective, durations, limits)
+            if (miss, value) < (best[0], best[1]):
+                best = (miss, value, man, durations)
     return best[2], best[3], best[1]
 
 

@@ -14,6 +14,7 @@ import pytest
 
 import solver
 from solver import AttitudeWindow, JointConfig, Limits, Method, Objective, PlanStatus, System
+from solver.segments import SegmentKind
 from tests.solver.checks import assert_boundary_conditions, assert_momentum_ivp, ok_plan
 from tests.solver.independent import TABLE1, deg, paper_endpoints, reference_coefficients
 from tests.solver.limit_extent import assert_keeps
@@ -174,12 +175,30 @@ def test_a_q1_range_picks_the_elbow_sign_that_keeps_it() -> None:
     assert plan.margins is not None and plan.margins.q1 is not None and plan.margins.q1 >= 0.0
 
 
-def test_a_q1_range_no_sign_keeps_is_refused_naming_q1() -> None:
-    """q1 in [−100°, 85°]: +90° breaks it above by about 9.3°, −90° below by about 8.6°; no freedom is
-    left, so the planner refuses with limits_infeasible naming q1."""
-    result = solver.plan(START_A, MID_A, method=Method.THREE_STEP, limits=Limits(q1=(deg(-100.0), deg(85.0))))
+def test_a_q1_range_both_signs_break_the_split_keeps_it() -> None:
+    """q1 in [−100°, 85°]: q2* = +90° breaks it above by about 9.3°, −90° below by about 8.6°; the split
+    variant (θ1 turned partly with q2 ≡ 0 and partly with q2 ≡ 180°, the same mean of f1) keeps it: the
+    plan holds two locked-elbow sweeps, reaches the goal and stays in range at 20001 instants."""
+    q1 = (deg(-100.0), deg(85.0))
+    result = solver.plan(START_A, MID_A, method=Method.THREE_STEP, limits=Limits(q1=q1))
+    plan = ok_plan(result)
+    locked = [s for s in plan.trajectory.segments if s.kind is SegmentKind.LOCKED_ELBOW]
+    assert len(locked) == 2
+    assert abs(plan.goal.theta0 - MID_A.theta0) <= 1e-9
+    assert_boundary_conditions(plan, REF, _tuple(START_A), _tuple(MID_A), ee_tol=1e-7)
+    assert_momentum_ivp(plan, REF, n=801, tol=1e-6)
+    assert_keeps(plan, TABLE1, q1=q1)
+
+
+def test_a_q1_range_nothing_keeps_is_refused_naming_q1() -> None:
+    """Near the upper end of example A's tight bounds (95% of the way) with q1 in [goal's q1 − 5°, 85°]:
+    neither sign of q2* nor any split keeps it, so the answer is limits_infeasible naming q1."""
+    lo, hi = band_tight(START_A, GOAL_A, -1.0, 1.0)
+    goal = with_theta0(GOAL_A, START_A.theta0 + lo + 0.95 * (hi - lo))
+    q1 = (goal.theta1 - goal.theta0 - deg(5.0), deg(85.0))
+    result = solver.plan(START_A, goal, method=Method.THREE_STEP, limits=Limits(q1=q1))
     assert result.status is PlanStatus.LIMITS_INFEASIBLE and result.plan is None
-    assert "q1" in result.message
+    assert "q1 leaves its range" in result.message
 
 
 def test_a_window_chooses_an_attitude_that_keeps_q1() -> None:
