@@ -86,6 +86,7 @@ def test_cycles_within_the_band_use_the_least_count_of_the_formula(which: str, t
     assert all(abs(r) <= per_cycle * (1.0 + 1e-9) for r in plan.cycle_rotations)
     assert_plan_checks(plan, REF, START_A, goal)
     e = assert_keeps(plan, TABLE1, q2=limits.q2, radius=limits.keep_out_radius)
+    assert band[0] - 1e-12 <= plan.certificate.x_min <= plan.certificate.x_max <= band[1] + 1e-12
     if limits.q2 is not None:  # the rectangles run at the range's ends
         assert e.q2[0] == pytest.approx(Q2_RANGE[0], abs=1e-9) and e.q2[1] == pytest.approx(
             Q2_RANGE[1], abs=1e-9

@@ -88,6 +88,7 @@ def test_three_step_attains_the_limit_aware_tight_bounds(
     assert_boundary_conditions(plan, REF, _tuple(start), _tuple(with_theta0(goal, target)), ee_tol=1e-7)
     assert_momentum_ivp(plan, REF, n=801, tol=1e-6)
     e = assert_keeps(plan, TABLE1, q2=limits.q2, radius=limits.keep_out_radius)
+    assert band[0] - 1e-12 <= plan.certificate.x_min <= plan.certificate.x_max <= band[1] + 1e-12
     if abs(bounds[end] - full[end]) > 1e-6:  # an end the band sets: the plan touches the limit
         if limits.q2 is not None:  # the held q2* is one end of the range
             assert min(e.q2[0] - limits.q2[0], limits.q2[1] - e.q2[1]) <= 1e-6
