@@ -146,9 +146,18 @@ def best_choice(
 def _best_for(
     build: Builder, spec: SearchSpec, count: int, sweep: float, cache: dict[tuple[object, ...], StepStats]
 ) -> Choice:
-    """The best remainder and order for ``count`` cycles with full sweeps ``sweep`` [rad]."""
+    """The best remainder and order for ``count`` cycles with full sweeps ``sweep`` [rad]. With a q1
+    range, :data:`Q1_REMAINDER_SCAN` remainders are first checked for q1 alone (exact and cheap, no
+    peaks): when none keeps it, the objective is not searched and the least miss is returned."""
     rule = criterion(spec.objective)
     q1 = spec.limits.q1
+
+    def miss_of(remainder: float, plus_first: bool) -> float:
+        steps = build(Choice(0.0, 0.0, remainder, plus_first, count, sweep).sweeps, plus_first)
+        if steps is None:
+            return math.inf
+        miss = q1_excess(steps, q1)
+        return miss if miss > LIMIT_TOL else 0.0
 
     def score(remainder: float, plus_first: bool) -> tuple[float, float]:
         steps = build(Choice(0.0, 0.0, remainder, plus_first, count, sweep).sweeps, plus_first)
@@ -168,14 +177,22 @@ def _best_for(
             base = sweep * (count - 1)
             lo = max(0.0, (abs(spec.excess) - width) / cap.gain - base)
             hi = min(sweep, (abs(spec.excess) + width) / cap.gain - base)
-            remainder = minimise(functools.partial(_cost_of, score, plus_first), lo, hi)
-        value = score(remainder, plus_first)
-        if q1 is not None and value[0] > 0.0 and hi > lo:  # a remainder that keeps q1, if any
-            for r in np.linspace(lo, hi, Q1_REMAINDER_SCAN):
-                other = score(float(r), plus_first)
-                if other < value:
-                    value, remainder = other, float(r)
-        if best is None or value < (best.miss, best.cost) or best.cost == math.inf:
+        scan = (
+            [float(r) for r in np.linspace(lo, hi, Q1_REMAINDER_SCAN)] if q1 is not None and hi > lo else []
+        )
+        misses = [miss_of(r, plus_first) for r in scan]
+        if scan and min(misses) > 0.0:  # no remainder keeps q1: the least miss, the objective unsearched
+            i = int(np.argmin(misses))
+            value, remainder = (misses[i], math.inf), scan[i]
+        else:
+            if count > 0:
+                remainder = minimise(functools.partial(_cost_of, score, plus_first), lo, hi)
+            value = score(remainder, plus_first)
+            if value[0] > 0.0:  # the cheapest breaks q1: the cheapest scanned remainder that keeps it
+                for r, m in zip(scan, misses, strict=True):
+                    if m == 0.0 and (other := score(r, plus_first)) < value:
+                        value, remainder = other, r
+        if best is None or value < (best.miss, best.cost):
             best = Choice(value[0], value[1], remainder, plus_first, count, sweep)
     assert best is not None
     return best

@@ -223,11 +223,16 @@ def best_three_step(
             best = (miss, value, man, durations)
     assert best is not None
     if limits.q1 is not None and best[0] > 0.0 and abs(bounds.delta_theta1) > ROTATION_TOL:
+        splits = []
         for held, share in split_candidates(start, goal, c_star, x_band(system, limits), limits.q2):
             steps = split_steps(system, start, goal, held, share)
+            miss = q1_excess(steps, limits.q1)
+            splits.append((miss if miss > LIMIT_TOL else 0.0, held, steps))
+        least = min((m for m, _, _ in splits), default=math.inf)
+        for miss, held, steps in splits:  # the peaks and the cost only of those that miss q1 least
+            if miss > least or miss > best[0]:
+                continue
             man = ThreeStepManoeuvre(system, start, goal, held[0], steps)
-            miss = q1_excess(man.unit_steps, limits.q1)
-            miss = miss if miss > LIMIT_TOL else 0.0
             durations = man.durations(objective, duration, limits)
             value = man.cost(objective, durations, limits)
             if (miss, value) < (best[0], best[1]):
