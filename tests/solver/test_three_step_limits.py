@@ -216,3 +216,16 @@ def test_a_window_chooses_an_attitude_that_keeps_q1() -> None:
     assert window.lo - 1e-9 <= plan.goal.theta0 <= window.hi + 1e-9
     assert_momentum_ivp(plan, REF, n=401, tol=1e-6)
     assert_keeps(plan, TABLE1, q1=q1)
+
+
+@pytest.mark.parametrize("end", [0, 1])
+def test_auto_at_the_ends_of_the_limit_aware_bounds_keeps_the_range(end: int) -> None:
+    """method auto at an end of example A's limit-aware bounds (q2 in [20°, 100°]): no single step
+    reaches an end of the tight bounds, so the three-step manoeuvre is planned, within the range."""
+    limits, band = CASES[0][3], CASES[0][4]
+    target = START_A.theta0 + band_tight(START_A, GOAL_A, *band)[end]
+    plan = ok_plan(solver.plan(START_A, with_theta0(GOAL_A, target), limits=limits))
+    assert plan.method is Method.THREE_STEP
+    assert abs(plan.goal.theta0 - target) <= 1e-9
+    assert_momentum_ivp(plan, REF, n=401, tol=1e-6)
+    assert_keeps(plan, TABLE1, q2=limits.q2)
