@@ -32,6 +32,7 @@ from solver.model import System
 from solver.problem import AttitudeWindow, SolverSettings
 from solver.result import PlanStatus
 from solver.single_step import SingleStepProblem
+from solver.theta_range import exact_theta0_range
 
 __all__ = [
     "FeasibilityReport",
@@ -189,9 +190,9 @@ class SingleStepRange:
     """What one single step can do for a request.
 
     ``theta0_final_range``: the θ0_fin [rad] (absolute) reachable within the goal's window (or free),
-    from the LP (|x| <= 1 − margin on the grid); ``b4_range``: the feasible b4 for the requested θ0_fin,
-    exact (tangency roots, :meth:`SingleStepProblem.exact_b4_interval`), None when θ0_fin is free or
-    none exists;
+    exact (:func:`~solver.theta_range.exact_theta0_range`); ``b4_range``: the feasible b4 for the
+    requested θ0_fin, exact (tangency roots, :meth:`SingleStepProblem.exact_b4_interval`), None when
+    θ0_fin is free or none exists;
     ``centre``: a robust interior (b4, θ0_fin), the optimiser's starting point; ``status``: the LP status
     or the structural reason (a :class:`~solver.result.PlanStatus`) no single step exists.
     """
@@ -255,7 +256,9 @@ def single_step_range(
                 False, PlanStatus.NO_SINGLE_STEP_SOLUTION, "the polygon of single steps is empty"
             )
         return SingleStepRange(False, PlanStatus.SOLVER_FAILED, "the feasibility LP failed")
-    t_range = pm.theta_range()
+    # The LP's range lies inside by its margin; its ends start the exact ones (solver/theta_range.py).
+    clip = None if window is None else Interval(window.lo, window.hi)
+    t_range = exact_theta0_range(problem, pm.theta_range(), clip)
     if window is not None:
         return SingleStepRange(True, PlanStatus.OK, "", t_range, None, pm.centre(fixed=False))
     # θ0_fin fixed: the b4 interval exactly (tangency roots); its midpoint is its Chebyshev centre.

@@ -192,22 +192,29 @@ def x_of_w(ref: Ref, coefficients: FloatArray, w: FloatArray) -> FloatArray:
 
 
 def b4_interval_on_grid(
-    ref: Ref, start: JointConfig, goal_theta1: float, goal_theta2: float, theta0_fin: float, n: int = 4001
+    ref: Ref,
+    start: JointConfig,
+    goal_theta1: float,
+    goal_theta2: float,
+    theta0_fin: float,
+    n: int = 4001,
+    band: tuple[float, float] = (-1.0, 1.0),
 ) -> tuple[float, float]:
     """The b4 keeping |x| <= 1 at n grid points of [w_in, w_fin] (x is affine in b4: docs/method.md fact 1).
 
     Returns (lo, hi); lo > hi means empty. Because the grid is a subset of the segment, an empty grid
     interval proves that no b4 works for this θ0_fin (a non-empty one does not prove the opposite).
+    ``band``: keep x within [lo, hi] instead (joint ranges, docs/method.md fact 8).
     """
     w = np.linspace(start.theta1, goal_theta1, n)[1:-1]
     base = x_of_w(ref, quartic_coefficients(ref, start, goal_theta1, goal_theta2, theta0_fin, 0.0), w)
     one = x_of_w(ref, quartic_coefficients(ref, start, goal_theta1, goal_theta2, theta0_fin, 1.0), w)
     slope = one - base
     flat = slope == 0.0  # x does not depend on b4 there (e.g. at the midpoint of the segment)
-    if np.any(np.abs(base[flat]) > 1.0):
+    if np.any(base[flat] < band[0]) or np.any(base[flat] > band[1]):
         return math.inf, -math.inf
     s, b = slope[~flat], base[~flat]
-    ends = np.stack([(-1.0 - b) / s, (1.0 - b) / s])
+    ends = np.stack([(band[0] - b) / s, (band[1] - b) / s])
     return float(np.max(np.min(ends, axis=0))), float(np.min(np.max(ends, axis=0)))
 
 
