@@ -2,7 +2,8 @@
 
 Every latency is also given as a ratio to ``plan_fixed_b4`` (evaluate and sample one plan of a given
 b4, no optimiser) measured in the same run, with the targets of issue 9: every objective with the
-paper family <= 10x, feasibility <= 3x, the (8, 4) family's min_peak_torque <= 100x. The mean IPOPT
+paper family <= 10x, feasibility <= 3x (also with θ0_fin free: ``feasibility_free_attitude``, whose
+report carries the exact θ0_fin range), the (8, 4) family's min_peak_torque <= 100x. The mean IPOPT
 iterations per request are printed too: unlike times, they do not depend on the machine's load.
 
 Cases: the paper's examples A and B and a fixed seeded set of 100 random requests (random endpoints on
@@ -112,10 +113,13 @@ def main() -> None:
     fixed = [timed(partial(solver.plan, s, g, objective=Objective.FIXED_B4, b4=b4))
              for (s, g), b4 in zip(cases, b4s, strict=True)]  # fmt: skip
     feas = [timed(partial(solver.feasibility, TABLE1, s, g)) for s, g in cases]
+    free = solver.AttitudeWindow.free()  # θ0_fin free: the report's exact θ0_fin range, both ends
+    feas_free = [timed(partial(solver.feasibility, TABLE1, s, g, goal_attitude=free)) for s, g in cases]
     results: dict[str, object] = {
         "cases": len(cases),
         "plan_fixed_b4": summary(fixed),
         "feasibility": summary(feas),
+        "feasibility_free_attitude": summary(feas_free),
     }
     failures = 0
     iterations: dict[str, float] = {}
@@ -140,7 +144,7 @@ def main() -> None:
     cycles, cycle_failures = multi_cycle_rows(args.cycle_repeats, args.refine_repeats)
     results.update(cycles)
     unit = results["plan_fixed_b4"]["median_ms"]  # type: ignore[index]
-    targets = {"feasibility": 3.0, "plan_family_8_4_min_peak_torque": 100.0}
+    targets = {"feasibility": 3.0, "feasibility_free_attitude": 3.0, "plan_family_8_4_min_peak_torque": 100.0}
     print(f"{'call':<34}{'median ms':>10}{'p95 ms':>9}{'n':>5}{'x fixed_b4':>11}{'target':>8}{'iters':>7}")
     for key, val in list(results.items()):
         if isinstance(val, dict) and "median_ms" in val:
