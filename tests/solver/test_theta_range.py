@@ -17,7 +17,7 @@ import solver
 from solver import AttitudeWindow, JointConfig, SingleStepProblem, resolve_endpoints
 from solver.bounds import Interval
 from solver.feasibility import single_step_range
-from solver.theta_range import EndKind, theta0_range_ends
+from solver.theta_range import EndKind, _bisected, theta0_range_ends
 from tests.paper_cases import CASES, TABLE1
 from tests.solver.independent import TABLE1 as TABLE1_PARAMS
 from tests.solver.independent import b4_interval_on_grid, reference_coefficients
@@ -93,9 +93,9 @@ def test_random_ends_are_exact(index: int) -> None:
     _assert_end(start, goal, rng.hi, 1.0)
 
 
-def test_ends_found_without_bisection() -> None:
-    # The ends of the paper's examples are strip ends (x touches ±1 at the segment's midpoint): closed
-    # form, no bisection (the cost of the exact range is a few certificates).
+def test_ends_are_the_strip_in_closed_form() -> None:
+    # The ends are where x(h/2), which b4 leaves alone, reaches ±1 (solver/theta_range.py): closed
+    # form, each confirmed by the exact certificate, no bisection.
     for name in ("A", "B"):
         s, g = resolve_endpoints(TABLE1, *CASES[name])
         lp = single_step_range(TABLE1, s, g, AttitudeWindow.free(), solver.SolverSettings())
@@ -104,15 +104,19 @@ def test_ends_found_without_bisection() -> None:
         assert [e.kind for e in ends] == [EndKind.STRIP, EndKind.STRIP]
 
 
-def test_bisection_fallback_agrees() -> None:
-    # An inner range far from the ends still gives the exact ends (strip check, else bisection).
-    s, g = resolve_endpoints(TABLE1, *CASES["A"])
+@pytest.mark.parametrize("name", ["A", "B"])
+def test_bisection_fallback_agrees_with_the_closed_form(name: str) -> None:
+    # The fallback (bisection on the exact b4 interval, from the LP's inner end) finds the same ends.
+    s, g = resolve_endpoints(TABLE1, *CASES[name])
     problem = SingleStepProblem(TABLE1, s, g)
-    exact = _free_range(*CASES["A"])
-    assert exact is not None
-    lo, hi = theta0_range_ends(problem, Interval(-0.01, 0.01))
-    assert lo.theta0_final == pytest.approx(exact.lo, abs=1e-10)
-    assert hi.theta0_final == pytest.approx(exact.hi, abs=1e-10)
+    lp = single_step_range(TABLE1, s, g, AttitudeWindow.free(), solver.SolverSettings())
+    assert lp.theta0_final_range is not None
+    inner = Interval(lp.theta0_final_range.lo + 1e-3, lp.theta0_final_range.hi - 1e-3)
+    lo, hi = theta0_range_ends(problem, inner)
+    bis_lo, bis_hi = _bisected(problem, inner.lo, None, -1.0), _bisected(problem, inner.hi, None, 1.0)
+    assert bis_lo.kind is EndKind.BISECTION and bis_hi.kind is EndKind.BISECTION
+    assert bis_lo.theta0_final == pytest.approx(lo.theta0_final, abs=1e-10)
+    assert bis_hi.theta0_final == pytest.approx(hi.theta0_final, abs=1e-10)
 
 
 def test_window_clips_the_exact_range() -> None:
