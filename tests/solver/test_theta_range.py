@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 
 import solver
-from solver import AttitudeWindow, JointConfig, SingleStepProblem, resolve_endpoints
+from solver import AttitudeWindow, JointConfig, Limits, SingleStepProblem, resolve_endpoints
 from solver.bounds import Interval
 from solver.feasibility import single_step_range
+from solver.joint_limits import XBand, x_band
 from solver.theta_range import EndKind, _bisected, theta0_range_ends
 from tests.paper_cases import CASES, TABLE1
 from tests.solver.independent import TABLE1 as TABLE1_PARAMS
@@ -49,15 +50,21 @@ def _free_range(start: JointConfig, goal: JointConfig) -> Interval | None:
     return report.single_step.theta0_final_range if report.single_step.feasible else None
 
 
-def _assert_end(start: JointConfig, goal: JointConfig, end: float, direction: float) -> None:
-    """Inside ``end`` a b4 of the scan passes the exact certificate; outside, the scan finds none."""
+def _assert_end(
+    start: JointConfig, goal: JointConfig, end: float, direction: float, band: XBand | None = None
+) -> None:
+    """Inside ``end`` a b4 of the scan passes the exact certificate (its extremes of x within ``band``);
+    outside, the scan finds none."""
     s, g = resolve_endpoints(TABLE1, start, goal)
-    problem = SingleStepProblem(TABLE1, s, g)
+    band = band if band is not None else XBand()
+    problem = SingleStepProblem(TABLE1, s, g, band)
+    edges = (band.lo, band.hi)
     inside = end - direction * STEP
-    lo, hi = b4_interval_on_grid(REF, s, g.theta1, g.theta2, inside, n=GRID)
+    lo, hi = b4_interval_on_grid(REF, s, g.theta1, g.theta2, inside, n=GRID, band=edges)
     assert lo < hi, f"no b4 on the grid {STEP} rad inside the end {end}"
-    assert problem.certificate(0.5 * (lo + hi), inside).satisfied
-    lo, hi = b4_interval_on_grid(REF, s, g.theta1, g.theta2, end + direction * STEP, n=GRID)
+    cert = problem.certificate(0.5 * (lo + hi), inside)
+    assert cert.satisfied and band.lo <= cert.x_min and cert.x_max <= band.hi
+    lo, hi = b4_interval_on_grid(REF, s, g.theta1, g.theta2, end + direction * STEP, n=GRID, band=edges)
     assert lo > hi, f"b4 in [{lo}, {hi}] works {STEP} rad beyond the end {end}"
 
 
@@ -117,6 +124,29 @@ def test_bisection_fallback_agrees_with_the_closed_form(name: str) -> None:
     assert bis_lo.kind is EndKind.BISECTION and bis_hi.kind is EndKind.BISECTION
     assert bis_lo.theta0_final == pytest.approx(lo.theta0_final, abs=1e-10)
     assert bis_hi.theta0_final == pytest.approx(hi.theta0_final, abs=1e-10)
+
+
+@pytest.mark.parametrize(
+    ("name", "limits"),
+    [
+        ("A", Limits(q2=(math.radians(20.0), math.radians(100.0)))),
+        ("A", Limits(q2=(math.radians(25.0), math.radians(120.0)), keep_out_radius=1.2)),
+        ("B", Limits(q2=(math.radians(-175.0), math.radians(-5.0)))),
+    ],
+)
+def test_ends_with_joint_ranges_are_exact(name: str, limits: Limits) -> None:
+    # The band of the q2 range and the keep-out disc (docs/method.md fact 8) narrows the strip (the
+    # second case: the disc, x >= −0.28, binds rather than cos 120° = −0.5).
+    s, g = resolve_endpoints(TABLE1, *CASES[name])
+    band = x_band(TABLE1, limits)
+    problem = SingleStepProblem(TABLE1, s, g, band)
+    plain = _free_range(*CASES[name])
+    assert plain is not None
+    lo, hi = theta0_range_ends(problem, plain)
+    assert plain.lo <= lo.theta0_final < hi.theta0_final <= plain.hi
+    assert (lo.kind, hi.kind) == (EndKind.STRIP, EndKind.STRIP)
+    _assert_end(*CASES[name], lo.theta0_final, -1.0, band)
+    _assert_end(*CASES[name], hi.theta0_final, 1.0, band)
 
 
 def test_window_clips_the_exact_range() -> None:
