@@ -214,9 +214,11 @@ def single_step_range(
 ) -> SingleStepRange:
     """The feasibility map of single steps for resolved endpoints; ``window`` None fixes θ0_fin.
 
-    One LP (the window blocks of :class:`PolygonMap`) gives the reachable θ0_fin range and, with a
-    window, the Chebyshev centre of the polygon. With θ0_fin fixed, the map is the b4 interval,
-    computed exactly (:meth:`SingleStepProblem.exact_b4_interval`), and its midpoint is the centre."""
+    The reachable θ0_fin range is exact (:func:`~solver.theta_range.exact_theta0_range`, closed form).
+    With a window, one LP (the window blocks of :class:`PolygonMap`) gives the Chebyshev centre of the
+    polygon. With θ0_fin fixed, the map is the b4 interval, computed exactly
+    (:meth:`SingleStepProblem.exact_b4_interval`), and its midpoint is the centre; the LP is solved only
+    when that interval is empty."""
     problem = SingleStepProblem(system, start, goal)
     structure = problem.structure()
     if not structure.ok:
@@ -247,6 +249,14 @@ def single_step_range(
     if problem.singular_start or problem.singular_end:
         which = "start" if problem.singular_start else "goal"
         return SingleStepRange(False, PlanStatus.SINGULAR_ENDPOINT, f"q2 is 0 or π at the {which}")
+    if window is None:
+        # θ0_fin fixed: the exact b4 interval (its midpoint is its Chebyshev centre) and the exact range
+        # answer without the LP, which then only serves a refusal.
+        exact = problem.exact_b4_interval(goal.theta0)
+        if exact is not None:
+            t_range = exact_theta0_range(problem, Interval(goal.theta0, goal.theta0))
+            centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
+            return SingleStepRange(True, PlanStatus.OK, "", t_range, exact, centre)
     pm = polygon_map(settings.grid)
     pm.load(problem, settings.margin, window if window is not None else AttitudeWindow.free())
     status = pm.solve(fixed=False)
@@ -261,11 +271,6 @@ def single_step_range(
     t_range = exact_theta0_range(problem, pm.theta_range(), clip)
     if window is not None:
         return SingleStepRange(True, PlanStatus.OK, "", t_range, None, pm.centre(fixed=False))
-    # θ0_fin fixed: the b4 interval exactly (tangency roots); its midpoint is its Chebyshev centre.
-    exact = problem.exact_b4_interval(goal.theta0)
-    if exact is not None:
-        centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
-        return SingleStepRange(True, PlanStatus.OK, "", t_range, exact, centre)
     return SingleStepRange(
         False,
         PlanStatus.NO_SINGLE_STEP_SOLUTION,
