@@ -7,10 +7,11 @@ q2, q1, q0 affine in θ0_fin). x(0) = q0 does not depend on b4, so every step ke
 x_hi] (±1, or the joint ranges' band :attr:`SingleStepProblem.band`) only if x_lo <= q0 <= x_hi: the
 range lies in that *strip*. Its ends are attained. At q0 = x_hi, choose β = q1/e² (so x'(0) = 0):
 x(t) − x_hi = β t³ + q2 t². The endpoints lie in the band, x(±e) − x_hi = q2 e² ± β e³ <= 0, so
-q2 e² <= −|β e³| <= 0 and q2 e² >= x_lo − x_hi (their mean). Then t = 0 is a local maximum at x_hi,
-the other critical point t* = −2 q2/(3β) is a local minimum with x(t*) − x_hi = q2 t*²/3, and when it
-lies inside (|t*| < e) x(t*) > x_hi + q2 e²/3 >= x_hi − (x_hi − x_lo)/3 > x_lo: the step keeps the
-band. The same holds at q0 = x_lo. So the exact range is the strip, in closed form:
+q2 e² <= −|β e³| <= 0 and q2 e² >= x_lo − x_hi (their mean). Then x(t) − x_hi = t² (β t + q2) <= 0 on
+[−e, e] (|β t| <= |β e| <= −q2), and the other critical point t* = −2 q2/(3β), where x(t*) − x_hi =
+q2 t*²/3, gives x(t*) > x_hi + q2 e²/3 >= x_hi − (x_hi − x_lo)/3 > x_lo when it lies inside
+(|t*| < e): the step keeps the band. The same holds at q0 = x_lo. So the exact range is the strip, in
+closed form:
 
     θ0_fin ∈ [x_lo − C(h/2), x_hi − C(h/2)] / B(h/2)  (ordered by the sign of B(h/2)),
 
