@@ -31,6 +31,7 @@ from solver.polygon_map import LPStatus, PolygonMap, polygon_map
 from solver.problem import AttitudeWindow, Limits, SolverSettings
 from solver.result import PlanStatus
 from solver.single_step import SingleStepProblem, band_names
+from solver.theta_range import exact_theta0_range
 from solver.validation import check_ranges
 
 __all__ = [
@@ -60,9 +61,9 @@ class SingleStepRange:
     """What one single step can do for a request.
 
     ``theta0_final_range``: the θ0_fin [rad] (absolute) reachable within the goal's window (or free),
-    from the LP (|x| <= 1 − margin on the grid); ``b4_range``: the feasible b4 for the requested θ0_fin,
-    exact (tangency roots, :meth:`SingleStepProblem.exact_b4_interval`), None when θ0_fin is free or
-    none exists;
+    exact (:func:`~solver.theta_range.exact_theta0_range`); ``b4_range``: the feasible b4 for the
+    requested θ0_fin, exact (tangency roots, :meth:`SingleStepProblem.exact_b4_interval`), None when
+    θ0_fin is free or none exists;
     ``centre``: a robust interior (b4, θ0_fin), the optimiser's starting point; ``status``: the LP status
     or the structural reason (a :class:`~solver.result.PlanStatus`) no single step exists.
     """
@@ -85,11 +86,13 @@ def single_step_range(
 ) -> SingleStepRange:
     """The feasibility map of single steps for resolved endpoints; ``window`` None fixes θ0_fin.
 
-    One LP (the window blocks of :class:`PolygonMap`) gives the reachable θ0_fin range and, with a
-    window, the Chebyshev centre of the polygon. With θ0_fin fixed, the map is the b4 interval,
-    computed exactly (:meth:`SingleStepProblem.exact_b4_interval`), and its midpoint is the centre.
-    ``limits``: their q2 range and keep-out disc narrow the map (docs/method.md fact 8); when they are
-    what leaves it empty, the status is LIMITS_INFEASIBLE, naming them and the best step's miss."""
+    The reachable θ0_fin range is exact (:func:`~solver.theta_range.exact_theta0_range`, closed form).
+    With a window, one LP (the window blocks of :class:`PolygonMap`) gives the Chebyshev centre of the
+    polygon. With θ0_fin fixed, the map is the b4 interval, computed exactly
+    (:meth:`SingleStepProblem.exact_b4_interval`), and its midpoint is the centre; the LP is solved only
+    when that interval is empty. ``limits``: their q2 range and keep-out disc narrow the map
+    (docs/method.md fact 8); when they are what leaves it empty, the status is LIMITS_INFEASIBLE, naming
+    them and the best step's miss."""
     problem = SingleStepProblem(system, start, goal, limits=limits)
     structure = problem.structure()
     if not structure.ok:
@@ -120,6 +123,14 @@ def single_step_range(
     if problem.singular_start or problem.singular_end:
         which = "start" if problem.singular_start else "goal"
         return SingleStepRange(False, PlanStatus.SINGULAR_ENDPOINT, f"q2 is 0 or π at the {which}")
+    if window is None:
+        # θ0_fin fixed: the exact b4 interval (its midpoint is its Chebyshev centre) and the exact range
+        # answer without the LP, which then only serves a refusal.
+        exact = problem.exact_b4_interval(goal.theta0)
+        if exact is not None:
+            t_range = exact_theta0_range(problem, Interval(goal.theta0, goal.theta0))
+            centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
+            return SingleStepRange(True, PlanStatus.OK, "", t_range, exact, centre)
     pm = polygon_map(settings.grid)
     pm.load(problem, settings.margin, window if window is not None else AttitudeWindow.free())
     status = pm.solve(fixed=False)
@@ -130,14 +141,11 @@ def single_step_range(
             )
             return _limited(problem, window, settings, empty)
         return SingleStepRange(False, PlanStatus.SOLVER_FAILED, "the feasibility LP failed")
-    t_range = pm.theta_range()
+    # The LP's range lies inside by its margin; its ends start the exact ones (solver/theta_range.py).
+    clip = None if window is None else Interval(window.lo, window.hi)
+    t_range = exact_theta0_range(problem, pm.theta_range(), clip)
     if window is not None:
         return SingleStepRange(True, PlanStatus.OK, "", t_range, None, pm.centre(fixed=False))
-    # θ0_fin fixed: the b4 interval exactly (tangency roots); its midpoint is its Chebyshev centre.
-    exact = problem.exact_b4_interval(goal.theta0)
-    if exact is not None:
-        centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
-        return SingleStepRange(True, PlanStatus.OK, "", t_range, exact, centre)
     outside = SingleStepRange(
         False,
         PlanStatus.NO_SINGLE_STEP_SOLUTION,
