@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import solver
 from app.errors import ApiProblem, field_error
-from schemas import LimitsSpec, PlanRequest, SystemSpec
+from schemas import LimitsSpec, PlanRequest, RangeLimitsSpec, SystemSpec
 from schemas.configuration import (
     EndEffectorConfiguration,
     GoalEndEffectorConfiguration,
@@ -49,7 +49,13 @@ _RENAMES: dict[str, tuple[str | int, ...]] = {
     "max_sweep": ("max_sweep_deg",),
     "torque": ("torque_nm",),
     "joint_rate": ("joint_rate_deg_s",),
+    "q1": ("q1_deg",),
+    "q2": ("q2_deg",),
+    "keep_out_radius": ("keep_out_radius_m",),
 }
+
+#: Solver fields whose value is in radians while the API's is in degrees (the value named in a 422).
+_RADIAN_FIELDS = re.compile(r"^limits\.q[12](\[[01]\])?$")
 
 
 def api_field(error: solver.InputError, system_prefix: Sequence[str] = ("system",)) -> list[str | int]:
@@ -71,11 +77,28 @@ def api_field(error: solver.InputError, system_prefix: Sequence[str] = ("system"
     return parts
 
 
+def api_value(error: solver.InputError) -> str | None:
+    """The refused value of a joint range or the keep-out radius in the API's unit, written as in a
+    request (None for the other fields, whose rules say their values)."""
+    value = error.value
+    if error.field == "limits.keep_out_radius" and isinstance(value, int | float):
+        return f"{value:.6g}"
+    if not _RADIAN_FIELDS.match(error.field):
+        return None
+    if isinstance(value, tuple | list):
+        return "[" + ", ".join(f"{math.degrees(v):.6g}" for v in value) + "]"
+    return f"{math.degrees(value):.6g}"
+
+
 def input_problem(error: solver.InputError, system_prefix: Sequence[str] = ("system",)) -> ApiProblem:
-    """A 422 problem for an input the solver refused, naming the API field."""
+    """A 422 problem for an input the solver refused, naming the API field (and, for the joint ranges
+    and the keep-out radius, the value in the field's unit)."""
     path = api_field(error, system_prefix)
-    err = field_error(path, error.rule, error.code)
-    return ApiProblem(422, error.code, f"{err.field}: {error.rule}", errors=[err])
+    value = api_value(error)
+    message = f"value {value}: {error.rule}" if value is not None else error.rule
+    err = field_error(path, message, error.code)
+    detail = f"{err.field} = {value}: {error.rule}" if value is not None else f"{err.field}: {error.rule}"
+    return ApiProblem(422, error.code, detail, errors=[err])
 
 
 def to_system(spec: SystemSpec, system_prefix: Sequence[str] = ("system",)) -> solver.System:
@@ -114,15 +137,25 @@ def to_goal(
     return solver.JointConfig(theta0, r(config.theta1_deg), r(config.theta2_deg)), window
 
 
-def to_limits(spec: LimitsSpec) -> solver.Limits:
-    """The solver's limits (rates in rad/s) for the request's ``limits``."""
-    torque = (spec.torque_nm[0], spec.torque_nm[1]) if spec.torque_nm else None
-    rate = (
-        (math.radians(spec.joint_rate_deg_s[0]), math.radians(spec.joint_rate_deg_s[1]))
-        if spec.joint_rate_deg_s
-        else None
+def _radians(pair: list[float] | None) -> tuple[float, float] | None:
+    return (math.radians(pair[0]), math.radians(pair[1])) if pair is not None else None
+
+
+def to_limits(spec: LimitsSpec | RangeLimitsSpec) -> solver.Limits:
+    """The solver's limits (rates in rad/s, ranges in rad) for the request's ``limits``; a range the
+    solver refuses (lo >= hi, across both elbow branches) raises :class:`~solver.InputError`."""
+    torque = None
+    rate = None
+    if isinstance(spec, LimitsSpec):
+        torque = (spec.torque_nm[0], spec.torque_nm[1]) if spec.torque_nm else None
+        rate = _radians(spec.joint_rate_deg_s)
+    return solver.Limits(
+        torque=torque,
+        joint_rate=rate,
+        q1=_radians(spec.q1_deg),
+        q2=_radians(spec.q2_deg),
+        keep_out_radius=spec.keep_out_radius_m,
     )
-    return solver.Limits(torque=torque, joint_rate=rate)
 
 
 def solve_plan(request: PlanRequest, settings: solver.SolverSettings | None = None) -> solver.PlanResult:

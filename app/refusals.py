@@ -6,10 +6,13 @@ the planner's status as its code, except that a forced single step (``method: si
 exist is ``no_single_step_solution`` whatever the planner's finer reason (kept in ``plan_status``).
 Where one field causes the refusal it is named in ``errors``: the goal's attitude for
 ``outside_physical_bounds`` and ``no_single_step_solution`` (when the attitude is fixed or a window),
-the given limits for ``limits_infeasible``, ``b4`` for a fixed b4 that violates |x| <= 1.
+the limits a ``limits_infeasible`` message names (every given limit when it names none), ``b4`` for a
+fixed b4 that violates |x| <= 1.
 """
 
 from __future__ import annotations
+
+import re
 
 import solver
 from app.errors import ApiProblem, field_error
@@ -43,6 +46,24 @@ def _attitude_fields(request: PlanRequest) -> list[str | int] | None:
     return None
 
 
+#: Each limit of a request, and how the planner's limits_infeasible message names it when it is broken
+#: (solver.Limits.broken_by, solver.joint_limits.LimitMargins.broken).
+_LIMIT_MARKERS: tuple[tuple[str, re.Pattern[str]], ...] = (
+    ("torque_nm", re.compile("τ")),
+    ("joint_rate_deg_s", re.compile("q̇")),
+    ("q1_deg", re.compile(r"\bq1\b")),
+    ("q2_deg", re.compile(r"\bq2\b")),
+    ("keep_out_radius_m", re.compile("keep-out")),
+)
+
+
+def _limit_fields(request: PlanRequest, message: str) -> list[list[str | int]]:
+    """The given limits a limits_infeasible ``message`` names; every given limit when it names none."""
+    given = [(name, marker) for name, marker in _LIMIT_MARKERS if getattr(request.limits, name) is not None]
+    named = [name for name, marker in given if marker.search(message)]
+    return [["limits", name] for name in (named or [name for name, _ in given])]
+
+
 def _culprits(code: str, request: PlanRequest, message: str) -> list[FieldError] | None:
     """The request fields a refusal with ``code`` is about (None when no single field is)."""
     paths: list[list[str | int]] = []
@@ -54,10 +75,7 @@ def _culprits(code: str, request: PlanRequest, message: str) -> list[FieldError]
         if attitude is not None:
             paths.append(attitude)
     elif code == solver.PlanStatus.LIMITS_INFEASIBLE.value:
-        if request.limits.torque_nm is not None:
-            paths.append(["limits", "torque_nm"])
-        if request.limits.joint_rate_deg_s is not None:
-            paths.append(["limits", "joint_rate_deg_s"])
+        paths.extend(_limit_fields(request, message))
     elif code == solver.PlanStatus.RESTRICTION_VIOLATED.value and request.b4 is not None:
         paths.append(["b4"])
     return [field_error(p, message, code) for p in paths] or None

@@ -23,6 +23,7 @@ from schemas import (
     CertificateOut,
     DerivedConstants,
     FeasibilityResponse,
+    MarginsOut,
     MultiStepOut,
     PlanResponse,
     RefinementOut,
@@ -34,12 +35,14 @@ from schemas import (
     ThreeStepOut,
     TrajectoryOut,
 )
+from solver.joint_limits import LimitMargins
 from solver.segments import Trajectory
 
 __all__ = [
     "b4_range",
     "bounds_deg",
     "feasibility_response",
+    "margins_out",
     "plan_response",
     "system_response",
     "unreachable_response",
@@ -144,6 +147,19 @@ def _refinement(outcome: solver.Refinement | None) -> RefinementOut | None:
     return RefinementOut.model_construct(converged=outcome.converged, message=message)
 
 
+def margins_out(margins: LimitMargins) -> MarginsOut:
+    """The plan's margins to its ranges (degrees) and to the keep-out circle (metres)."""
+
+    def finite(value: float | None, scale: float) -> float | None:
+        return None if value is None else _finite((value * scale,), "margin")[0]
+
+    return MarginsOut.model_construct(
+        q1_deg=finite(margins.q1, _DEG),
+        q2_deg=finite(margins.q2, _DEG),
+        keep_out_m=finite(margins.keep_out, 1.0),
+    )
+
+
 def plan_response(result: solver.PlanResult) -> PlanResponse:
     """The 200 answer of a successful plan."""
     p = result.plan
@@ -169,6 +185,7 @@ def plan_response(result: solver.PlanResult) -> PlanResponse:
         certificate=CertificateOut.model_construct(x_min=x_min, x_max=x_max, exact=bool(cert.exact)),
         peak_torque_nm=_finite(p.peak_torque, "peak torque"),
         peak_joint_rate_deg_s=_finite((math.degrees(v) for v in p.peak_joint_rate), "peak rate"),
+        margins=margins_out(p.margins),
         trajectory=_trajectory(p.samples),
         solver=SolverOut.model_construct(
             name=str(stats.name),

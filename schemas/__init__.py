@@ -20,13 +20,18 @@ from schemas.feasibility import (
     ThreeStepOut,
 )
 from schemas.health import Health
+from schemas.limits import (
+    JOINT_RATE_RANGE_DEG_S,
+    Q2_LIMIT_DEG,
+    TORQUE_RANGE_NM,
+    LimitsSpec,
+    MarginsOut,
+    RangeLimitsSpec,
+)
 from schemas.plan import (
     B4_LIMIT,
-    JOINT_RATE_RANGE_DEG_S,
-    TORQUE_RANGE_NM,
     BoundsDeg,
     CertificateOut,
-    LimitsSpec,
     PlanRequest,
     PlanResponse,
     RefinementOut,
@@ -41,6 +46,7 @@ __all__ = [
     "B4_LIMIT",
     "JOINT_RATE_RANGE_DEG_S",
     "PROBLEM_MEDIA_TYPE",
+    "Q2_LIMIT_DEG",
     "TABLE1",
     "TORQUE_RANGE_NM",
     "BodySpec",
@@ -58,10 +64,12 @@ __all__ = [
     "Health",
     "JointConfiguration",
     "LimitsSpec",
+    "MarginsOut",
     "MultiStepOut",
     "PlanRequest",
     "PlanResponse",
     "ProblemDetail",
+    "RangeLimitsSpec",
     "RefinementOut",
     "SegmentOut",
     "SingleStepOut",

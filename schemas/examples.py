@@ -113,6 +113,17 @@ PLAN_EXAMPLES: dict[str, dict[str, Any]] = {
         "summary": "Example A, minimum ∫τ² dt refined by direct collocation",
         "value": {"start": _A_START, "goal": _A_GOAL, "objective": "min_torque_squared", "refine": True},
     },
+    "joint_ranges": {
+        "summary": "Example A within joint ranges and outside a keep-out disc",
+        "description": "The elbow kept in [20°, 100°] (today's unlimited plan folds it to 110°), the "
+        "shoulder in [−120°, 120°], the arm 0.9 m from the base's centre of mass.",
+        "value": {
+            "start": _A_START,
+            "goal": _A_GOAL,
+            "objective": "min_peak_torque",
+            "limits": {"q1_deg": [-120.0, 120.0], "q2_deg": [20.0, 100.0], "keep_out_radius_m": 0.9},
+        },
+    },
     "three_step": {
         "summary": "Three-step manoeuvre (elbow changes sign)",
         "value": {

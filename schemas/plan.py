@@ -9,19 +9,17 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from schemas._base import ApiModel, Integer, ResponseModel
 from schemas.configuration import GoalConfiguration, StartConfiguration
+from schemas.limits import LimitsSpec, MarginsOut
 from schemas.system import TABLE1, SystemSpec
 from solver import Method, Objective, SegmentKind
 
 __all__ = [
     "B4_LIMIT",
-    "JOINT_RATE_RANGE_DEG_S",
     "MAX_SAMPLES",
     "PLAN_REQUEST_RULES",
-    "TORQUE_RANGE_NM",
     "BoundsDeg",
     "CertificateOut",
     "CycleOptions",
-    "LimitsSpec",
     "PlanRequest",
     "PlanResponse",
     "RefinementOut",
@@ -35,35 +33,6 @@ MAX_SAMPLES = 20001
 
 #: Largest |b4| a request may give [kg m²/rad³]; /v1/feasibility reports b4 ranges clipped to it.
 B4_LIMIT = 1e9
-
-#: The physically meaningful torque limits [N m]: micro-newton-metres to mega-newton-metres. Beyond
-#: them, min_time durations leave floating point (1e-160 N m overflowed before this range).
-TORQUE_RANGE_NM = (1e-6, 1e6)
-#: The meaningful joint rate limits [deg/s]: within the solver's [1e-6, 1e3] rad/s (solver.problem
-#: RATE_RANGE), so that a schema-valid limit is never refused by the solver (1e-6 deg/s was).
-JOINT_RATE_RANGE_DEG_S = (6e-5, 5.7e4)
-
-Torque = Annotated[float, Strict(), Field(ge=TORQUE_RANGE_NM[0], le=TORQUE_RANGE_NM[1], allow_inf_nan=False)]
-Rate = Annotated[
-    float,
-    Strict(),
-    Field(ge=JOINT_RATE_RANGE_DEG_S[0], le=JOINT_RATE_RANGE_DEG_S[1], allow_inf_nan=False),
-]
-
-
-class LimitsSpec(ApiModel):
-    """Actuator limits; null (or absent) means unlimited."""
-
-    torque_nm: Annotated[list[Torque], Field(min_length=2, max_length=2)] | None = Field(
-        default=None,
-        description=f"Torque limits [|τ1|, |τ2|] [N m], each from {TORQUE_RANGE_NM[0]:g} to "
-        f"{TORQUE_RANGE_NM[1]:g}; needed by objective min_time.",
-    )
-    joint_rate_deg_s: Annotated[list[Rate], Field(min_length=2, max_length=2)] | None = Field(
-        default=None,
-        description=f"Joint rate limits [|q̇1|, |q̇2|] [deg/s], each from {JOINT_RATE_RANGE_DEG_S[0]:g} to "
-        f"{JOINT_RATE_RANGE_DEG_S[1]:g}.",
-    )
 
 
 class CycleOptions(ApiModel):
@@ -178,7 +147,9 @@ class PlanRequest(CycleOptions):
         description="auto (single step, else three steps, else cycles beyond the tight bounds), single_step "
         "(only one smooth step), three_step or multi_step (cycles, then a three-step final approach).",
     )
-    limits: LimitsSpec = Field(default=LimitsSpec(), description="Actuator limits.")
+    limits: LimitsSpec = Field(
+        default=LimitsSpec(), description="Actuator limits, joint ranges and the keep-out disc."
+    )
     samples: Integer = Field(
         default=201,
         ge=2,
@@ -344,6 +315,10 @@ class PlanResponse(ResponseModel):
     )
     peak_torque_nm: list[float] = Field(description="Peak [|τ1|, |τ2|] [N m].")
     peak_joint_rate_deg_s: list[float] = Field(description="Peak [|q̇1|, |q̇2|] [deg/s].")
+    margins: MarginsOut = Field(
+        description="How close the motion comes to each joint range and to the keep-out circle (null "
+        "where the request gives none)."
+    )
     trajectory: TrajectoryOut = Field(description="The sampled motion.")
     solver: SolverOut = Field(description="Solver statistics.")
     refinement: RefinementOut | None = Field(

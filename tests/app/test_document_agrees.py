@@ -62,6 +62,16 @@ CASES: list[tuple[str, dict[str, Any], bool]] = [
     ("min_time without torque limits", {**A_BODY, "objective": "min_time", "b4": None}, False),
     ("min_time with torque limits", {**A_BODY, "objective": "min_time", "b4": None,
                                      "limits": {"torque_nm": [1.0, 1.0]}}, True),
+    ("joint ranges and keep-out", {**A_BODY, "limits": {"q1_deg": [-120, 120], "q2_deg": [20, 100],
+                                                        "keep_out_radius_m": 0.5}}, True),
+    ("null ranges", {**A_BODY, "limits": {"q1_deg": None, "q2_deg": None, "keep_out_radius_m": None}}, True),
+    ("q2 range at ±180°", {**A_BODY, "limits": {"q2_deg": [0, 180]}}, True),
+    ("q2 range beyond 180°", {**A_BODY, "limits": {"q2_deg": [20, 180.5]}}, False),
+    ("q2 range of one number", {**A_BODY, "limits": {"q2_deg": [20]}}, False),
+    ("q1 range beyond 3600°", {**A_BODY, "limits": {"q1_deg": [-3601, 0]}}, False),
+    ("zero keep-out radius", {**A_BODY, "limits": {"keep_out_radius_m": 0}}, True),
+    ("negative keep-out radius", {**A_BODY, "limits": {"keep_out_radius_m": -0.01}}, False),
+    ("keep-out radius as a string", {**A_BODY, "limits": {"keep_out_radius_m": "0.5"}}, False),
 ]  # fmt: skip
 
 
