@@ -62,9 +62,23 @@ def plan_summary(request: PlanRequest, plan: PlanResponse) -> str:
         ("certificate", f"cos q2 ∈ [{cert.x_min:.6g}, {cert.x_max:.6g}]{exact}: |x| <= 1 holds"),
         ("solver", f"{s.name} ({s.status}), {s.iterations} iterations, {s.solve_time_ms:.3g} ms"),
     ]
+    margins = _margins(plan)
+    if margins:
+        rows.append(("margins", margins))
     if plan.refinement is not None and not plan.refinement.converged:
         rows.append(("refinement", f"not converged ({plan.refinement.message}): the unrefined plan"))
     return _rows(rows)
+
+
+def _margins(plan: PlanResponse) -> str:
+    """The smallest distances to the given ranges and the keep-out circle ('' when none is given)."""
+    m = plan.margins
+    parts = [
+        f"{name} {deg(value)}" for name, value in (("q1", m.q1_deg), ("q2", m.q2_deg)) if value is not None
+    ]
+    if m.keep_out_m is not None:
+        parts.append(f"keep-out {m.keep_out_m:.4g} m")
+    return ", ".join(parts) + " (smallest distance to each limit)" if parts else ""
 
 
 def feasibility_summary(report: FeasibilityResponse) -> str:
