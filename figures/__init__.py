@@ -1,7 +1,9 @@
 """ffplan's figures: matplotlib (Agg backend) drawings of a solver plan and feasibility report.
 
-- :func:`snapshots_figure`: the robot at evenly spaced instants (the paper's figures 3, 6, 8);
-- :func:`trajectory_figure`: θ0, θ1, θ2, q1, q2 and their rates (figures 4, 7, 9);
+- :func:`snapshots_figure`: the robot at evenly spaced instants (the paper's figures 3, 6, 8), with the
+  keep-out disc;
+- :func:`trajectory_figure`: θ0, θ1, θ2, q1, q2 and their rates (figures 4, 7, 9), with the q1 and q2
+  ranges;
 - :func:`torques_figure`: τ1, τ2 with the torque limits (figure 5);
 - :func:`feasibility_figure`: the (b4, θ0_fin) polygon of single steps and the Δθ0 bounds.
 
@@ -83,9 +85,9 @@ def draw(
         why = f"{result.status.value}: {result.message}" if result is not None else "no plan was given"
         raise FigureUnavailable(f"there is no motion to draw ({why})")
     if kind is FigureKind.SNAPSHOTS:
-        return snapshots_figure(plan, system)
+        return snapshots_figure(plan, system, limits=limits)
     if kind is FigureKind.TRAJECTORY:
-        return trajectory_figure(plan)
+        return trajectory_figure(plan, limits=limits)
     return torques_figure(plan, limits=limits)
 
 

@@ -2,7 +2,8 @@
 
 The base is a square at its attitude, the links are bars, the end effector is a dot and the system CM
 (fixed, at the origin) a cross; later snapshots are darker. Every snapshot's artists carry a ``gid``
-(``base-<i>``, ``link1-<i>``, ``link2-<i>``, ``ee-<i>``) so that tests and SVG consumers can find them.
+(``base-<i>``, ``link1-<i>``, ``link2-<i>``, ``ee-<i>``, and ``keep-out-<i>`` for the keep-out disc
+about the base's centre of mass when the limits give one) so that tests and SVG consumers can find them.
 """
 
 from __future__ import annotations
@@ -12,11 +13,11 @@ import math
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Polygon
+from matplotlib.patches import Circle, Polygon
 
 from figures.geometry import base_corners, base_side, robot_pose
 from figures.render import FigureKind, new_figure
-from solver import Plan, System
+from solver import Limits, Plan, System
 
 __all__ = ["DEFAULT_SNAPSHOTS", "snapshot_shades", "snapshot_times", "snapshots_figure"]
 
@@ -41,10 +42,16 @@ def snapshot_shades(count: int) -> list[tuple[float, float, float]]:
 
 
 def snapshots_figure(
-    plan: Plan, system: System, *, count: int = DEFAULT_SNAPSHOTS, title: str | None = None
+    plan: Plan,
+    system: System,
+    *,
+    count: int = DEFAULT_SNAPSHOTS,
+    title: str | None = None,
+    limits: Limits | None = None,
 ) -> Figure:
     """The robot at ``count`` evenly spaced instants of ``plan`` (``system`` gives the geometry); a
-    multi-step plan is drawn at its step boundaries instead (the robot at rest between its steps)."""
+    multi-step plan is drawn at its step boundaries instead (the robot at rest between its steps).
+    ``limits.keep_out_radius``, when given, is drawn as a dashed disc about each snapshot's base CM."""
     per_step = plan.cycles > 0 or len(plan.trajectory.segments) > 3
     times = snapshot_times(plan.duration, count)
     if per_step:
@@ -54,6 +61,7 @@ def snapshots_figure(
     pose = robot_pose(system, motion.theta0, motion.theta1, motion.theta2)
     side = base_side(system)
     shades = snapshot_shades(count)
+    radius = limits.keep_out_radius if limits is not None else None
 
     fig = new_figure(FigureKind.SNAPSHOTS)
     ax = fig.add_subplot()
@@ -75,6 +83,19 @@ def snapshots_figure(
                 gid=f"base-{i}",
             )
         )
+        if radius is not None:
+            ax.add_patch(
+                Circle(
+                    (float(pose.base[i][0]), float(pose.base[i][1])),
+                    radius,
+                    facecolor=(0.84, 0.15, 0.16, 0.025),
+                    edgecolor=colour,
+                    ls="--",
+                    lw=1.0,
+                    zorder=z,
+                    gid=f"keep-out-{i}",
+                )
+            )
         # A tick from the base centre along its own x axis shows the attitude at a glance.
         tip = pose.base[i] + 0.5 * side * np.array([math.cos(pose.theta0[i]), math.sin(pose.theta0[i])])
         ax.plot(*np.stack([pose.base[i], tip]).T, color=colour, lw=1.0, zorder=z)
@@ -106,8 +127,9 @@ def snapshots_figure(
         )
     ax.plot(0.0, 0.0, marker="P", ms=11, color="tab:red", mec="black", zorder=100, label="system CM (origin)")
 
+    reach = max(0.75 * side, radius or 0.0)
     points = np.concatenate(
-        [pose.end_effector, pose.elbow, pose.base + 0.75 * side, pose.base - 0.75 * side, np.zeros((1, 2))]
+        [pose.end_effector, pose.elbow, pose.base + reach, pose.base - reach, np.zeros((1, 2))]
     )
     span = float(np.max(np.abs(points))) * 1.08
     ax.set_xlim(-span, span)
@@ -119,6 +141,8 @@ def snapshots_figure(
     ax.plot([], [], color=shades[0], lw=_LINK_WIDTH, label="t = 0 s (light)")
     ax.plot([], [], color=shades[-1], lw=_LINK_WIDTH, label=f"t = {plan.duration:g} s (dark)")
     ax.plot([], [], ls="none", marker="o", ms=7, color="tab:orange", label="end effector")
+    if radius is not None:
+        ax.plot([], [], color="0.4", ls="--", lw=1.0, label=f"keep-out disc, {radius:g} m")
     ax.legend(loc="lower left", fontsize=8, framealpha=0.85)
     d = math.degrees
     if title is None:

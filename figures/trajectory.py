@@ -7,9 +7,9 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from figures.render import FigureKind, new_figure
-from solver import Plan
+from solver import Limits, Plan
 
-__all__ = ["mark_segments", "trajectory_figure"]
+__all__ = ["draw_ranges", "mark_segments", "trajectory_figure"]
 
 # (attribute, label, colour, line style) for each angle; the rates use the same look.
 _SERIES = (
@@ -27,8 +27,28 @@ def mark_segments(ax: Axes, plan: Plan) -> None:
         ax.axvline(t, color="0.5", ls=":", lw=1.0)
 
 
-def trajectory_figure(plan: Plan, *, title: str | None = None) -> Figure:
-    """θ0, θ1, θ2, q1, q2 [deg] (top) and their rates [deg/s] (bottom) against time."""
+def draw_ranges(ax: Axes, limits: Limits) -> None:
+    """The q1 and q2 ranges of ``limits`` as shaded bands (gids ``q1-range``, ``q2-range``), in the
+    colours of q1 and q2. The axis grows to show a range's ends when they are near the data (within half
+    its span), so that a wide range does not flatten the curves."""
+    lo_data, hi_data = ax.get_ylim()
+    span = hi_data - lo_data
+    lo_view, hi_view = lo_data, hi_data
+    for name, rng, colour in (("q1", limits.q1, _SERIES[3][2]), ("q2", limits.q2, _SERIES[4][2])):
+        if rng is None:
+            continue
+        lo, hi = float(np.degrees(rng[0])), float(np.degrees(rng[1]))
+        ax.axhspan(
+            lo, hi, color=colour, alpha=0.1, lw=0, zorder=0, label=f"{name} range", gid=f"{name}-range"
+        )
+        lo_view = min(lo_view, max(lo, lo_data - 0.5 * span))
+        hi_view = max(hi_view, min(hi, hi_data + 0.5 * span))
+    ax.set_ylim(lo_view, hi_view)
+
+
+def trajectory_figure(plan: Plan, *, limits: Limits | None = None, title: str | None = None) -> Figure:
+    """θ0, θ1, θ2, q1, q2 [deg] (top) and their rates [deg/s] (bottom) against time; the q1 and q2
+    ranges of ``limits``, when given, as bands behind the angles."""
     m = plan.samples
     fig = new_figure(FigureKind.TRAJECTORY)
     top, bottom = fig.subplots(2, 1, sharex=True)
@@ -38,6 +58,8 @@ def trajectory_figure(plan: Plan, *, title: str | None = None) -> Figure:
         bottom.plot(
             m.t, np.degrees(rate), color=colour, ls=ls, lw=1.6, label="d" + label.split(" ")[0] + "/dt"
         )
+    if limits is not None and (limits.q1 is not None or limits.q2 is not None):
+        draw_ranges(top, limits)
     for ax in (top, bottom):
         mark_segments(ax, plan)
         ax.grid(True, lw=0.4, alpha=0.5)
