@@ -35,7 +35,6 @@ from schemas import (
     ThreeStepOut,
     TrajectoryOut,
 )
-from solver.joint_limits import LimitMargins
 from solver.segments import Trajectory
 
 __all__ = [
@@ -147,7 +146,7 @@ def _refinement(outcome: solver.Refinement | None) -> RefinementOut | None:
     return RefinementOut.model_construct(converged=outcome.converged, message=message)
 
 
-def margins_out(margins: LimitMargins) -> MarginsOut:
+def margins_out(margins: solver.LimitMargins) -> MarginsOut:
     """The plan's margins to its ranges (degrees) and to the keep-out circle (metres)."""
 
     def finite(value: float | None, scale: float) -> float | None:

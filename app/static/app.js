@@ -31,6 +31,7 @@ const state = {
   presets: null,
   plan: null, // the last PlanResponse
   system: null, // the system the last plan was made for
+  limits: null, // the limits the last plan was made for
   playing: false,
   time: 0, // current animation time [s]
   lastFrame: null,
@@ -238,6 +239,15 @@ function pairOrNull(a, b) {
   return x === null && y === null ? null : [x, y];
 }
 
+// The joint ranges and the keep-out radius: what /v1/feasibility takes of the limits.
+function readRanges() {
+  return {
+    q1_deg: pairOrNull("limits.q1_deg.0", "limits.q1_deg.1"),
+    q2_deg: pairOrNull("limits.q2_deg.0", "limits.q2_deg.1"),
+    keep_out_radius_m: readNumber("limits.keep_out_radius_m"),
+  };
+}
+
 function readRequest() {
   const objective = $("#objective").value;
   const body = {
@@ -254,6 +264,7 @@ function readRequest() {
     limits: {
       torque_nm: pairOrNull("limits.torque_nm.0", "limits.torque_nm.1"),
       joint_rate_deg_s: pairOrNull("limits.joint_rate_deg_s.0", "limits.joint_rate_deg_s.1"),
+      ...readRanges(),
     },
     samples: 201,
   };
@@ -295,6 +306,11 @@ function fillRequest(body) {
   writeValue("limits.torque_nm.1", limits.torque_nm?.[1]);
   writeValue("limits.joint_rate_deg_s.0", limits.joint_rate_deg_s?.[0]);
   writeValue("limits.joint_rate_deg_s.1", limits.joint_rate_deg_s?.[1]);
+  for (const name of ["q1_deg", "q2_deg"]) {
+    writeValue(`limits.${name}.0`, limits[name]?.[0]);
+    writeValue(`limits.${name}.1`, limits[name]?.[1]);
+  }
+  writeValue("limits.keep_out_radius_m", limits.keep_out_radius_m);
   syncObjective();
 }
 
@@ -447,6 +463,7 @@ async function planIt() {
   }
   state.plan = answer.data;
   state.system = body.system;
+  state.limits = body.limits;
   showSummary(answer.data, body);
   setupAnimation();
   drawPlots();
@@ -467,6 +484,15 @@ function stepsText(segments) {
   return `${segments.length}: ` + Object.entries(counts).map(([k, n]) => `${n} ${k.replace("_", " ")}`).join(", ");
 }
 
+// The smallest distance to each given range and to the keep-out circle.
+function marginsText(margins) {
+  const parts = [];
+  if (margins?.q1_deg !== null && margins?.q1_deg !== undefined) parts.push(`q1 ${deg(margins.q1_deg, 2)}`);
+  if (margins?.q2_deg !== null && margins?.q2_deg !== undefined) parts.push(`q2 ${deg(margins.q2_deg, 2)}`);
+  if (margins?.keep_out_m !== null && margins?.keep_out_m !== undefined) parts.push(`keep-out ${num(margins.keep_out_m, 3)} m`);
+  return parts.length ? parts.join(", ") : "– (no ranges)";
+}
+
 function showSummary(plan, body) {
   $("#summary-empty").hidden = true;
   const theta0In = plan.trajectory.theta0_deg[0];
@@ -484,6 +510,7 @@ function showSummary(plan, body) {
     ["certificate", `cos q2 ∈ [${num(plan.certificate.x_min)}, ${num(plan.certificate.x_max)}]${plan.certificate.exact ? " (exact)" : ""}`, null, "sum-cert"],
     ["bounds on Δθ0", `tight ${interval(plan.bounds_deg.tight)}, paper ${interval(plan.bounds_deg.paper)}`, null, "sum-bounds"],
     ["steps", stepsText(plan.segments), null, "sum-steps"],
+    ["margins", marginsText(plan.margins), null, "sum-margins"],
     ["solver", solverText, null, "sum-solver"],
   ]);
 }
@@ -543,6 +570,10 @@ function setupAnimation() {
   $("#robot").setAttribute("viewBox", `${-span} ${-span} ${2 * span} ${2 * span}`);
   const [b, c] = derivedReach(state.system);
   $("#r-max").setAttribute("r", String(b + c));
+  const radius = state.limits?.keep_out_radius_m;
+  const disc = $("#keep-out");
+  disc.setAttribute("r", Number.isFinite(radius) ? String(radius) : "0");
+  disc.setAttribute("visibility", Number.isFinite(radius) ? "visible" : "hidden");
   $("#ee-path").setAttribute("points", traj.x_e_m.map((x, i) => `${x.toFixed(4)},${traj.y_e_m[i].toFixed(4)}`).join(" "));
   drawGhost("ghost-start", 0);
   drawGhost("ghost-goal", traj.t_s.length - 1);
@@ -592,6 +623,8 @@ function renderFrame() {
   const pose = robotPose(state.system, t0, t1, t2);
   const side = baseSide(state.system);
   const corners = baseCorners(pose.base, t0, side);
+  $("#keep-out").setAttribute("cx", pose.base[0].toFixed(5)); // the disc moves with the base's CM
+  $("#keep-out").setAttribute("cy", pose.base[1].toFixed(5));
   const base = $("#robot-base");
   base.setAttribute("points", corners.map(([x, y]) => `${x.toFixed(5)},${y.toFixed(5)}`).join(" "));
   base.dataset.theta0Deg = t0.toFixed(4);
@@ -668,13 +701,20 @@ function svg(tag, attrs = {}, text) {
   return node;
 }
 
-function linePlot(target, t, series, ylabel, extra = []) {
+// ``bands``: [{key, lo, hi, color}] shaded behind the series; a band's ends widen the axis by at most half
+// the data's span (a wide range does not flatten the curves), the rest is clipped to the plot.
+function linePlot(target, t, series, ylabel, extra = [], bands = []) {
   const box = target.viewBox.baseVal;
   const W = box.width, H = box.height;
   const m = { l: 52, r: 96, t: 10, b: 30 };
   target.replaceChildren();
   const all = series.flatMap((s) => s.values).concat(extra.map((e) => e.value));
   let lo = Math.min(...all), hi = Math.max(...all);
+  const span = hi - lo || 1;
+  for (const band of bands) {
+    lo = Math.min(lo, Math.max(band.lo, lo - 0.5 * span));
+    hi = Math.max(hi, Math.min(band.hi, hi + 0.5 * span));
+  }
   const pad = 0.06 * (hi - lo || 1);
   lo -= pad; hi += pad;
   const T = t[t.length - 1];
@@ -687,6 +727,10 @@ function linePlot(target, t, series, ylabel, extra = []) {
   for (const v of niceTicks(0, T)) {
     target.append(svg("line", { class: "grid", x1: sx(v), x2: sx(v), y1: m.t, y2: H - m.b }));
     target.append(svg("text", { x: sx(v), y: H - m.b + 14, "text-anchor": "middle" }, num(v, 2)));
+  }
+  for (const band of bands) {
+    const top = sy(Math.min(hi, band.hi)), bottom = sy(Math.max(lo, band.lo));
+    target.append(svg("rect", { class: "range", "data-range": band.key, x: m.l, y: top, width: W - m.l - m.r, height: Math.max(0, bottom - top), fill: band.color }));
   }
   target.append(svg("rect", { class: "axis", x: m.l, y: m.t, width: W - m.l - m.r, height: H - m.t - m.b }));
   target.append(svg("text", { x: W - m.r, y: H - 4, "text-anchor": "end" }, "t [s]"));
@@ -708,12 +752,22 @@ function linePlot(target, t, series, ylabel, extra = []) {
 
 function drawPlots() {
   const traj = state.plan.trajectory;
-  linePlot($("#angle-plot"), traj.t_s, [
+  const angles = [
     { key: "theta0", label: "θ0 (base)", values: traj.theta0_deg, color: "#d62728" },
     { key: "theta1", label: "θ1", values: traj.theta1_deg, color: "#1f77b4" },
     { key: "theta2", label: "θ2", values: traj.theta2_deg, color: "#2ca02c" },
     { key: "q2", label: "q2", values: traj.q2_deg, color: "#ff7f0e", dash: "5 3" },
-  ], "angle [deg]");
+  ];
+  const bands = [];
+  const ranges = state.limits || {};
+  if (Array.isArray(ranges.q1_deg) && ranges.q1_deg.every(Number.isFinite)) {
+    angles.push({ key: "q1", label: "q1", values: traj.q1_deg, color: "#9467bd", dash: "5 3" });
+    bands.push({ key: "q1", lo: ranges.q1_deg[0], hi: ranges.q1_deg[1], color: "#9467bd" });
+  }
+  if (Array.isArray(ranges.q2_deg) && ranges.q2_deg.every(Number.isFinite)) {
+    bands.push({ key: "q2", lo: ranges.q2_deg[0], hi: ranges.q2_deg[1], color: "#ff7f0e" });
+  }
+  linePlot($("#angle-plot"), traj.t_s, angles, "angle [deg]", [], bands);
   const body = readRequest();
   const limits = body.limits.torque_nm;
   const extra = [];

@@ -206,3 +206,61 @@ def test_an_attitude_beyond_the_bounds_plans_and_animates_every_cycle(page: tupl
     assert len(set(angles)) == len(angles)
     assert console.page_errors == []
     assert console.errors() == []
+
+
+def _circle(tab: Page, selector: str) -> tuple[float, float, float]:
+    values = [tab.get_attribute(selector, name) for name in ("cx", "cy", "r")]
+    assert all(v is not None for v in values), selector
+    cx, cy, r = (float(v) for v in values if v is not None)
+    return cx, cy, r
+
+
+def _base_centre(tab: Page) -> tuple[float, float]:
+    points = tab.get_attribute("#robot-base", "points")
+    assert points
+    corners = [tuple(map(float, p.split(","))) for p in points.split()]
+    return sum(c[0] for c in corners) / 4, sum(c[1] for c in corners) / 4
+
+
+def test_joint_ranges_and_the_keep_out_disc(page: tuple[Page, Console]) -> None:
+    """Example A (min peak torque) with q2 in [20°, 100°] and a 0.95 m disc: the plan's margins are shown,
+    the disc is drawn about the moving base CM, the q2 range is a band on the angle plot; a range the start
+    breaks is refused next to its fields."""
+    tab, console = page
+    tab.click("button[data-preset=A]")
+    tab.select_option("#objective", "min_peak_torque")
+    tab.locator('[data-field="limits.q2_deg.0"]').fill("20")
+    tab.locator('[data-field="limits.q2_deg.1"]').fill("100")
+    tab.locator('[data-field="limits.keep_out_radius_m"]').fill("0.95")
+    tab.click("#plan-button")
+    expect(tab.locator("#sum-status")).to_have_text("ok")
+    expect(tab.locator("#sum-margins")).to_contain_text("keep-out 0.05 m")
+    expect(tab.locator("#sum-margins")).to_contain_text("q2 ")
+    expect(tab.locator("#keep-out")).to_have_attribute("visibility", "visible")
+    for position in ("0", "500", "1000"):
+        tab.locator("#time-slider").fill(position)
+        cx, cy, r = _circle(tab, "#keep-out")
+        assert r == pytest.approx(0.95)
+        assert (cx, cy) == pytest.approx(_base_centre(tab), abs=1e-4)
+        ex, ey, _ = _circle(tab, "#robot-ee")
+        assert math.hypot(ex - cx, ey - cy) >= 0.95 - 1e-4  # the end effector outside the disc
+    band = tab.locator('#angle-plot rect.range[data-range="q2"]')
+    expect(band).to_have_count(1)
+    assert float(band.get_attribute("height") or 0) > 10
+
+    # Without a radius the disc is hidden again.
+    tab.locator('[data-field="limits.keep_out_radius_m"]').fill("")
+    tab.click("#plan-button")
+    expect(tab.locator("#keep-out")).to_have_attribute("visibility", "hidden", timeout=30_000)
+
+    # A range the start (q2 = 30°) is outside of: the 422 names limits.q2_deg, shown next to it.
+    tab.locator('[data-field="limits.q2_deg.0"]').fill("40")
+    tab.click("#plan-button")
+    message = tab.locator('.field-error[data-error-for="limits.q2_deg"]')
+    expect(message).to_contain_text("must contain the start's q2 = 30°")
+    expect(tab.locator("#general-error")).to_be_empty()
+
+    assert console.page_errors == []
+    refusals = [text for text in console.errors() if REFUSAL_LOG.match(text)]
+    assert len(refusals) == 1, console.messages
+    assert [text for text in console.errors() if not REFUSAL_LOG.match(text)] == []
