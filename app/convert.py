@@ -21,6 +21,7 @@ from schemas.configuration import (
 )
 
 __all__ = [
+    "LIMITS_RULE",
     "api_field",
     "input_problem",
     "solve_plan",
@@ -53,6 +54,12 @@ _RENAMES: dict[str, tuple[str | int, ...]] = {
     "q2": ("q2_deg",),
     "keep_out_radius": ("keep_out_radius_m",),
 }
+
+#: The error type of the range and keep-out rules JSON Schema cannot express (lo < hi, one elbow
+#: branch, the endpoints inside every range and outside the disc, the elbow outside the disc): every
+#: rule of these fields the schema can state is checked before the solver sees them.
+LIMITS_RULE = "limits_rule"
+_LIMIT_FIELDS = re.compile(r"^limits\.(q1|q2|keep_out_radius)(\[[01]\])?$")
 
 #: Solver fields whose value is in radians while the API's is in degrees (the value named in a 422).
 _RADIAN_FIELDS = re.compile(r"^limits\.q[12](\[[01]\])?$")
@@ -96,7 +103,8 @@ def input_problem(error: solver.InputError, system_prefix: Sequence[str] = ("sys
     path = api_field(error, system_prefix)
     value = api_value(error)
     message = f"value {value}: {error.rule}" if value is not None else error.rule
-    err = field_error(path, message, error.code)
+    kind = LIMITS_RULE if _LIMIT_FIELDS.match(error.field) else error.code
+    err = field_error(path, message, kind)
     detail = f"{err.field} = {value}: {error.rule}" if value is not None else f"{err.field}: {error.rule}"
     return ApiProblem(422, error.code, detail, errors=[err])
 

@@ -3,8 +3,8 @@
 ``RangeLimitsSpec`` (the ranges and the disc) is what ``/v1/feasibility`` takes; ``LimitsSpec`` adds the
 actuator limits for ``/v1/plan``. Rules JSON Schema cannot express (lo < hi, a q2 range on one elbow
 branch, the start and the goal inside every range and outside the disc, the elbow outside the disc) are
-checked by the solver and refused with a 422 naming the field (``limits.q2_deg``, ...), its value in the
-field's unit and the rule.
+checked by the solver and refused with a 422 ``validation_error`` naming the field (``limits.q2_deg``, ...),
+its value in the field's unit and the rule, with the error type ``limits_rule``.
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ class RangeLimitsSpec(ApiModel):
         description="Range [lo, hi] of the shoulder angle q1 = θ1 − θ0 [deg] along the whole motion, "
         "lo < hi, each within ±3600°; the start's q1 (and the goal's, when its θ0 is fixed) must lie "
         "inside. Checked at 20001 instants of every plan. Rules JSON Schema cannot express (lo < hi, the "
-        "endpoints inside) are refused with a 422 on limits.q1_deg.",
+        "endpoints inside) are refused with a 422 on limits.q1_deg (error type limits_rule).",
     )
     q2_deg: Annotated[list[ElbowAngle], Field(min_length=2, max_length=2)] | None = Field(
         default=None,
@@ -59,14 +59,14 @@ class RangeLimitsSpec(ApiModel):
         "each within [−180°, 180°], on one elbow branch: inside [0, 180] (elbow positive) or [−180, 0] "
         "(elbow negative), the branch of the start and the goal, whose q2 must lie inside. Kept exactly "
         "(the certificate). Rules JSON Schema cannot express (lo < hi, one branch, the endpoints' branch "
-        "and q2 inside) are refused with a 422 on limits.q2_deg.",
+        "and q2 inside) are refused with a 422 on limits.q2_deg (error type limits_rule).",
     )
     keep_out_radius_m: Metres | None = Field(
         default=None,
         description="Radius [m] >= 0 of a disc about the base's centre of mass that the elbow and the end "
         "effector stay out of along the whole motion (kept exactly). The elbow is always l1 + r1 (link "
         "1's length) from it: a larger radius, or one the start's or the goal's end effector is inside, "
-        "is refused with a 422 on limits.keep_out_radius_m.",
+        "is refused with a 422 on limits.keep_out_radius_m (error type limits_rule).",
     )
 
 

@@ -16,8 +16,9 @@ from typing import Any
 import schemathesis
 
 #: Error types of rules JSON Schema cannot express (their field descriptions state them):
-#: window_order, a goal window [lo, hi] needs lo <= hi.
-INEXPRESSIBLE = frozenset({"window_order"})
+#: window_order, a goal window [lo, hi] needs lo <= hi; limits_rule, the joint ranges' and the keep-out
+#: disc's rules (lo < hi, one elbow branch, the endpoints inside, the elbow outside the disc).
+INEXPRESSIBLE = frozenset({"window_order", "limits_rule"})
 
 
 @schemathesis.check
