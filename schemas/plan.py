@@ -90,7 +90,15 @@ PLAN_REQUEST_RULES: list[dict[str, Any]] = [
     },
     {
         "if": {"required": ["attitude"], "properties": {"attitude": {"const": "orientation"}}},
-        "then": {"properties": {"goal": {"not": {"required": ["theta0_window_deg"]}}}},
+        "then": {
+            "properties": {
+                "goal": {
+                    "not": {"required": ["theta0_window_deg"]},
+                    "required": ["theta0_deg"],
+                    "properties": {"theta0_deg": {"type": "number"}},
+                }
+            }
+        },
     },
     {
         "if": _objective_is(Objective.MIN_TIME.value),
@@ -110,7 +118,7 @@ class PlanRequest(CycleOptions):
     Cross-field rules (also in the document, as ``allOf`` of if/then): objective fixed_b4 needs b4 (and
     u_degree 4, w_extra 0), the other objectives leave b4 null; refine needs min_torque_squared;
     min_time needs limits.torque_nm; method multi_step needs an objective other than fixed_b4. Attitude
-    orientation needs the goal's theta0_deg (not theta0_window_deg).
+    orientation needs the goal's theta0_deg, a number (not theta0_window_deg, not null).
     """
 
     model_config = ConfigDict(json_schema_extra=lambda schema: schema.update(allOf=PLAN_REQUEST_RULES))
@@ -193,10 +201,12 @@ class PlanRequest(CycleOptions):
             )
         if self.refine and self.objective is not Objective.MIN_TORQUE_SQUARED:
             raise _error(("refine",), "refine_objective", "refine needs objective min_torque_squared", True)
-        if self.attitude == "orientation" and self.goal.theta0_window_deg is not None:
+        if self.attitude == "orientation" and (
+            self.goal.theta0_window_deg is not None or self.goal.theta0_deg is None
+        ):
             raise _error(
-                ("attitude",), "orientation_window", "attitude orientation needs the goal's theta0_deg, "
-                "not theta0_window_deg", self.attitude,
+                ("attitude",), "orientation_window", "attitude orientation needs the goal's theta0_deg (a "
+                "number), not theta0_window_deg nor a free attitude", self.attitude,
             )  # fmt: skip
         if self.method is Method.MULTI_STEP and self.objective is Objective.FIXED_B4:
             raise _error(
