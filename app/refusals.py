@@ -59,8 +59,10 @@ _LIMIT_MARKERS: tuple[tuple[str, re.Pattern[str]], ...] = (
 
 def _limit_fields(request: PlanRequest, message: str) -> list[list[str | int]]:
     """The given limits a limits_infeasible ``message`` names; every given limit when it names none."""
+    generic = solver.PlanStatus.LIMITS_INFEASIBLE.message  # names every kind of limit: not a culprit
+    reason = message.removeprefix(generic)
     given = [(name, marker) for name, marker in _LIMIT_MARKERS if getattr(request.limits, name) is not None]
-    named = [name for name, marker in given if marker.search(message)]
+    named = [name for name, marker in given if marker.search(reason)]
     return [["limits", name] for name in (named or [name for name, _ in given])]
 
 

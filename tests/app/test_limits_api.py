@@ -209,3 +209,14 @@ def test_limits_infeasible_names_the_broken_limit_only(test_client: httpx.Client
     limits = {"torque_nm": [1e-3, 1e-3], "q2_deg": [10.0, 170.0]}
     problem = _problem(test_client.post("/v1/plan", json={**A, "limits": limits}), "limits_infeasible")
     assert _fields(problem) == ["limits.torque_nm"]
+
+
+def test_limits_infeasible_names_the_range_that_narrows_the_bounds(test_client: httpx.Client) -> None:
+    """Δθ0 = 30° lies inside example A's tight bounds [13.65°, 86.03°] but below those of q2 in
+    [20°, 100°] (43.55°, test_example_a_bounds_with_the_q2_range): the refusal names the q2 range, not the
+    keep-out disc given with it (0.5 m allows cos q2 down to −0.875, below cos 100°: not binding)."""
+    goal = {**A_GOAL, "theta0_deg": -20.0}
+    limits = {"q2_deg": [20.0, 100.0], "keep_out_radius_m": 0.5}
+    body = {**A, "goal": goal, "allow_cycles": False, "limits": limits}
+    problem = _problem(test_client.post("/v1/plan", json=body), "limits_infeasible")
+    assert _fields(problem) == ["limits.q2_deg"]
