@@ -117,25 +117,42 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return _run_plan(request, args.out, args.figures, ImageFormat(args.format))
 
 
-#: Fields of a plan request that a feasibility request does not have.
-_PLAN_ONLY = {"duration_s", "objective", "b4", "method", "limits", "samples"}
+#: Fields of a plan request that a feasibility request does not have (and the plan-only limits).
+_PLAN_ONLY = {"duration_s", "objective", "b4", "method", "samples", "u_degree", "w_extra", "refine"}
+_PLAN_ONLY_LIMITS = {"torque_nm", "joint_rate_deg_s"}
 
 
 def _is_plan_request(text: str, where: str) -> bool:
     value = load_json(text, where)
-    return isinstance(value, dict) and bool(_PLAN_ONLY & value.keys())
+    if not isinstance(value, dict):
+        return False
+    limits = value.get("limits")
+    return bool(_PLAN_ONLY & value.keys()) or (
+        isinstance(limits, dict) and bool(_PLAN_ONLY_LIMITS & limits.keys())
+    )
 
 
 def cmd_feasibility(args: argparse.Namespace) -> int:
     """``ffplan feasibility``."""
     from app import mapping
     from app.errors import ApiProblem
-    from schemas import FeasibilityRequest, PlanRequest
+    from schemas import FeasibilityRequest, PlanRequest, RangeLimitsSpec
 
     text = read_text(args.request)
     if _is_plan_request(text, args.request):
         plan = parse(PlanRequest, text, args.request)
-        request = FeasibilityRequest(system=plan.system, start=plan.start, goal=plan.goal)
+        limits = plan.limits
+        request = FeasibilityRequest(
+            system=plan.system,
+            start=plan.start,
+            goal=plan.goal,
+            allow_cycles=plan.allow_cycles,
+            max_sweep_deg=plan.max_sweep_deg,
+            attitude=plan.attitude,
+            limits=RangeLimitsSpec(
+                q1_deg=limits.q1_deg, q2_deg=limits.q2_deg, keep_out_radius_m=limits.keep_out_radius_m
+            ),
+        )
     else:
         request = parse(FeasibilityRequest, text, args.request)
     try:

@@ -60,9 +60,12 @@ class Solved:
     result: solver.PlanResult
 
     def report(self, settings: solver.SolverSettings | None = None) -> solver.FeasibilityReport:
-        """The feasibility report of the request's endpoints (422 problem for an unreachable pose)."""
+        """The feasibility report of the request's endpoints with its ranges applied (422 problem for an
+        unreachable pose)."""
         try:
-            return solver.feasibility(self.system, self.start, self.goal, self.window, settings)
+            return solver.feasibility(
+                self.system, self.start, self.goal, self.window, settings, limits=self.limits
+            )
         except solver.InputError as error:
             raise convert.input_problem(error) from None
 

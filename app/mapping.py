@@ -65,6 +65,7 @@ def feasibility(
             allow_cycles=request.allow_cycles,
             max_sweep=math.radians(request.max_sweep_deg),
             attitude=solver.Attitude(request.attitude),
+            limits=to_limits(request.limits),
         )
     except solver.InputError as error:
         if error.code != "unreachable_pose":

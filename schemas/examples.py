@@ -138,6 +138,10 @@ FEASIBILITY_EXAMPLES: dict[str, dict[str, Any]] = {
     "A": {"summary": "Paper example A", "value": {"start": _A_START, "goal": _A_GOAL}},
     "B": {"summary": "Paper example B", "value": {"start": _B_START, "goal": _B_GOAL}},
     "C": {"summary": "Paper example C", "value": {"start": _C_START, "goal": _C_GOAL}},
+    "joint_ranges": {
+        "summary": "Example A with the elbow kept in [20°, 100°]",
+        "value": {"start": _A_START, "goal": _A_GOAL, "limits": {"q2_deg": [20.0, 100.0]}},
+    },
     "free_attitude": {
         "summary": "Free final attitude",
         "value": {"start": _A_START, "goal": {"theta0_deg": None, "theta1_deg": -60.0, "theta2_deg": 30.0}},

@@ -8,6 +8,7 @@ from pydantic import Field
 
 from schemas._base import ResponseModel
 from schemas.configuration import GoalConfiguration, StartConfiguration
+from schemas.limits import RangeLimitsSpec
 from schemas.plan import BoundsDeg, CycleOptions
 from schemas.system import TABLE1, SystemSpec
 
@@ -15,14 +16,19 @@ __all__ = ["FeasibilityRequest", "FeasibilityResponse", "MultiStepOut", "SingleS
 
 
 class FeasibilityRequest(CycleOptions):
-    """The endpoints of a manoeuvre (the same fields as a plan request's system, start and goal, and its
-    allow_cycles, max_sweep_deg and attitude)."""
+    """The endpoints of a manoeuvre (the same fields as a plan request's system, start and goal, its
+    allow_cycles, max_sweep_deg and attitude, and the ranges of its limits)."""
 
     system: SystemSpec = Field(default=TABLE1, description="The robot; default: the paper's Table 1 system.")
     start: StartConfiguration = Field(description="Start configuration (joint or end-effector form).")
     goal: GoalConfiguration = Field(
         description="Goal configuration (joint or end-effector form); its theta0_deg may be null (free final "
         "attitude) or replaced by theta0_window_deg."
+    )
+    limits: RangeLimitsSpec = Field(
+        default=RangeLimitsSpec(),
+        description="The joint ranges and the keep-out disc (a plan request's limits without its torque and "
+        "rate limits): the bounds and the single-step range are reported with them applied.",
     )
 
 

@@ -439,6 +439,7 @@ async function check() {
     allow_cycles: body.allow_cycles,
     max_sweep_deg: body.max_sweep_deg,
     attitude: body.attitude,
+    limits: readRanges(),
   });
   busy("");
   if (answer.ok) showFeasibility(answer.data);

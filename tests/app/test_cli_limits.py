@@ -54,3 +54,15 @@ def test_batch_lines_with_ranges(tmp_path: Path) -> None:
     ]
     assert answers[1]["problem"]["detail"].startswith("limits.keep_out_radius_m = 1.5: ")
     assert answers[2]["problem"]["detail"] == "limits.q1_deg = [5, 5]: needs lo < hi"
+
+
+def test_feasibility_of_a_plan_request_applies_its_ranges(tmp_path: Path) -> None:
+    """``ffplan feasibility`` of a plan request with ranges (and a torque limit, which it leaves out):
+    the tight bounds are fact 4's over cos q2 in [cos 100°, cos 20°]: [43.5524°, 83.8439°]
+    (tests/app/test_limits_api.py computes them from the α's)."""
+    body = {**BODY, "limits": {"q2_deg": [20.0, 100.0], "torque_nm": [50.0, 50.0]}}
+    run = ffplan("feasibility", str(write_json(tmp_path / "a.json", body)))
+    assert run.returncode == 0, run.stderr
+    assert summary_row(run.stdout, "tight bounds") == "[43.55°, 83.84°]"
+    plain = ffplan("feasibility", str(write_json(tmp_path / "b.json", {**BODY, "limits": {}})))
+    assert summary_row(plain.stdout, "tight bounds") == "[13.65°, 86.03°]"

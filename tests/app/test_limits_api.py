@@ -102,7 +102,7 @@ def test_example_a_keeps_the_elbow_in_20_to_100(client: httpx.Client) -> None:
 
 
 def test_example_a_bounds_with_the_q2_range(test_client: httpx.Client) -> None:
-    """The tight bounds of the plan are fact 4's with c over [cos 100°, cos 20°]."""
+    """The tight bounds of the answer (plan and feasibility) are fact 4's with c over [cos 100°, cos 20°]."""
     limits = {"q2_deg": [20.0, 100.0]}
     expected = _tight_bounds(
         test_client, A_START, A_GOAL, (math.cos(math.radians(100)), math.cos(math.radians(20)))
@@ -111,6 +111,28 @@ def test_example_a_bounds_with_the_q2_range(test_client: httpx.Client) -> None:
     assert expected[0] > unlimited[0] + 1.0  # the range is binding on the bounds
     plan = _plan(test_client, {**A, "limits": limits})
     assert plan.bounds_deg.tight == pytest.approx(list(expected), abs=1e-6)
+    report = test_client.post("/v1/feasibility", json={"start": A_START, "goal": A_GOAL, "limits": limits})
+    assert report.status_code == 200, report.text
+    assert report.json()["bounds_deg"]["tight"] == pytest.approx(list(expected), abs=1e-6)
+
+
+def test_feasibility_single_step_range_with_the_q2_range(test_client: httpx.Client) -> None:
+    """The single-step θ0_fin range shrinks with the range, and its middle plans as one step inside it."""
+    free_goal = {**A_GOAL, "theta0_deg": None}
+    limits = {"q2_deg": [20.0, 100.0]}
+    wide = test_client.post("/v1/feasibility", json={"start": A_START, "goal": free_goal}).json()
+    narrow = test_client.post(
+        "/v1/feasibility", json={"start": A_START, "goal": free_goal, "limits": limits}
+    ).json()
+    (w_lo, w_hi), (n_lo, n_hi) = (
+        wide["single_step"]["theta0_final_range_deg"],
+        narrow["single_step"]["theta0_final_range_deg"],
+    )
+    assert w_lo <= n_lo < n_hi <= w_hi and (n_hi - n_lo) < (w_hi - w_lo) - 1e-3
+    middle = 0.5 * (n_lo + n_hi)
+    goal = {**A_GOAL, "theta0_deg": middle}
+    plan = _plan(test_client, {**A, "goal": goal, "method": "single_step", "limits": limits})
+    assert _range_margin(_q2(plan), 20.0, 100.0) >= -1e-7
 
 
 def test_example_b_keeps_a_negative_elbow_range(client: httpx.Client) -> None:
@@ -174,7 +196,7 @@ def test_no_ranges_no_margins(test_client: httpx.Client) -> None:
         ({"keep_out_radius_m": 1.2}, "limits.keep_out_radius_m", "1.2"),  # above L1 = 1 m: the elbow
     ],
 )
-@pytest.mark.parametrize("path", ["/v1/plan", "/v1/plan/figure"])
+@pytest.mark.parametrize("path", ["/v1/plan", "/v1/plan/figure", "/v1/feasibility"])
 def test_rules_beyond_the_schema_are_422_naming_field_and_value(
     client: httpx.Client, path: str, limits: dict[str, Any], field: str, value: str
 ) -> None:
@@ -183,6 +205,7 @@ def test_rules_beyond_the_schema_are_422_naming_field_and_value(
     assert _fields(problem) == [field]
     assert problem.errors is not None
     assert problem.errors[0].message.startswith(f"value {value}: ")
+    assert problem.errors[0].type == "limits_rule"  # a rule the document states in words
     assert problem.detail.startswith(f"{field} = {value}: ")
 
 
@@ -200,8 +223,16 @@ def test_schema_rules_are_422_validation_errors(
     test_client: httpx.Client, limits: dict[str, Any], field: str
 ) -> None:
     body = {"start": A_START, "goal": A_GOAL, "limits": limits}
-    for path in ("/v1/plan", "/v1/plan/figure"):
+    for path in ("/v1/plan", "/v1/plan/figure", "/v1/feasibility"):
         assert _fields(_problem(test_client.post(path, json=body), "validation_error")) == [field]
+
+
+def test_feasibility_refuses_actuator_limits(test_client: httpx.Client) -> None:
+    """/v1/feasibility takes the ranges only: torque limits there are an unknown field."""
+    body = {"start": A_START, "goal": A_GOAL, "limits": {"torque_nm": [1.0, 1.0]}}
+    assert _fields(_problem(test_client.post("/v1/feasibility", json=body), "validation_error")) == [
+        "limits.torque_nm"
+    ]
 
 
 def test_limits_infeasible_names_the_broken_limit_only(test_client: httpx.Client) -> None:

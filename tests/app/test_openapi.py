@@ -97,6 +97,7 @@ def test_request_models_forbid_unknown_fields(spec: dict[str, Any]) -> None:
         "SystemSpec",
         "BodySpec",
         "LimitsSpec",
+        "RangeLimitsSpec",
         "JointConfiguration",
         "EndEffectorConfiguration",
         "GoalJointConfiguration",

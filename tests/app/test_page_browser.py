@@ -223,7 +223,8 @@ def _base_centre(tab: Page) -> tuple[float, float]:
 
 
 def test_joint_ranges_and_the_keep_out_disc(page: tuple[Page, Console]) -> None:
-    """Example A (min peak torque) with q2 in [20°, 100°] and a 0.95 m disc: the plan's margins are shown,
+    """Example A (min peak torque) with q2 in [20°, 100°] and a 0.95 m disc: Check reports the bounds
+    with the range applied; the plan's margins are shown,
     the disc is drawn about the moving base CM, the q2 range is a band on the angle plot; a range the start
     breaks is refused next to its fields."""
     tab, console = page
@@ -232,6 +233,9 @@ def test_joint_ranges_and_the_keep_out_disc(page: tuple[Page, Console]) -> None:
     tab.locator('[data-field="limits.q2_deg.0"]').fill("20")
     tab.locator('[data-field="limits.q2_deg.1"]').fill("100")
     tab.locator('[data-field="limits.keep_out_radius_m"]').fill("0.95")
+    # Check applies the ranges: fact 4's bounds over cos q2 in [cos 100°, cos 20°] (test_limits_api.py).
+    tab.click("#check-button")
+    expect(tab.locator("#feas-tight")).to_have_text("[43.55°, 83.84°]")
     tab.click("#plan-button")
     expect(tab.locator("#sum-status")).to_have_text("ok")
     expect(tab.locator("#sum-margins")).to_contain_text("keep-out 0.05 m")
