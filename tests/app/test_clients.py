@@ -90,14 +90,17 @@ expected-statuses = ["2xx", "3xx", "4xx", "503"]
 """
 
 
-def test_schemathesis_finds_no_server_error(live_server: LiveServer, tmp_path: Path) -> None:
-    """Schemathesis (seeded, bounded) against the live OpenAPI document, every check, positive and
-    negative data: no 500, responses conform, schema-valid requests are never refused as invalid
-    (issue 11, item 7) and schema-invalid ones always are."""
+HOOKS = Path(__file__).with_name("schemathesis_hooks.py")
+
+
+def run_schemathesis(
+    live_server: LiveServer, tmp_path: Path, options: list[str], env: dict[str, str] | None = None
+) -> subprocess.CompletedProcess[str]:
+    """``schemathesis run`` against the live document with every check, the hooks, the seed, no
+    shrinking, :data:`SCHEMATHESIS_CONFIG` and the extra ``options`` and ``env``."""
     config = tmp_path / "schemathesis.toml"
     config.write_text(SCHEMATHESIS_CONFIG, encoding="utf-8")
-    env = {**os.environ, "SCHEMATHESIS_HOOKS": str(Path(__file__).with_name("schemathesis_hooks.py"))}
-    run = subprocess.run(
+    return subprocess.run(
         [
             str(BIN / "schemathesis"),
             "--config-file",
@@ -106,12 +109,6 @@ def test_schemathesis_finds_no_server_error(live_server: LiveServer, tmp_path: P
             f"{live_server.base_url}/openapi.json",
             "--checks",
             "all",
-            "--mode",
-            "all",
-            "--phases",
-            "examples,coverage,fuzzing",
-            "--max-examples",
-            "100",
             "--seed",
             "20240601",
             "--workers",
@@ -119,19 +116,81 @@ def test_schemathesis_finds_no_server_error(live_server: LiveServer, tmp_path: P
             "--request-timeout",
             "60",
             "--no-shrink",
+            *options,
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env={**os.environ, "SCHEMATHESIS_HOOKS": str(HOOKS), **(env or {})},
+        timeout=600,
+    )
+
+
+def test_schemathesis_finds_no_server_error(live_server: LiveServer, tmp_path: Path) -> None:
+    """Schemathesis (seeded, bounded) against the live OpenAPI document, every check, positive and
+    negative data: no 500, responses conform, schema-valid requests are never refused as invalid
+    (issue 11, item 7) and schema-invalid ones always are."""
+    run = run_schemathesis(
+        live_server,
+        tmp_path,
+        [
+            "--mode",
+            "all",
+            "--phases",
+            "examples,coverage,fuzzing",
+            "--max-examples",
+            "100",
             # The figure endpoint takes the same body as /v1/plan (its schema is the same PlanRequest);
             # drawing is slow to fuzz and is tested with the figures.
             "--exclude-path",
             "/v1/plan/figure",
         ],
-        capture_output=True,
-        text=True,
-        cwd=tmp_path,
-        env=env,
-        timeout=600,
     )
     assert run.returncode == 0, run.stdout[-8000:] + run.stderr[-4000:]
     assert "passed" in run.stdout and "positive_data_is_not_invalid" not in run.stdout
+
+
+#: Fuzzing cases of the anchored run (the examples and coverage phases add 17). Against commit 5a21c46
+#: (torque limits only > 0) about a quarter of them answered 500 (issue 11 item 1: 51 to 58 of 200 with
+#: seeds 1 to 5), the first within the first 17 fuzzing cases.
+ANCHORED_EXAMPLES = 200
+
+
+def test_schemathesis_min_time_anchored_reaches_the_planner(live_server: LiveServer, tmp_path: Path) -> None:
+    """Issue 11 item 1's region: schemathesis on POST /v1/plan with its bodies anchored at the documented
+    examples as min_time requests (the hooks' before_load_schema), positive data, every check. The
+    limits, method, samples and family vary over the schema; the planner, not the validation, answers
+    at least 90% of the cases; the torque limits tried reach both ends of the documented range; no 500.
+    Run against commit 5a21c46 (torque limits only > 0), the same test reports the 500 of item 1."""
+    tally = tmp_path / "tally.jsonl"
+    run = run_schemathesis(
+        live_server,
+        tmp_path,
+        [
+            "--mode",
+            "positive",  # the anchored document is narrower than the server: its negatives are not invalid
+            "--phases",
+            "examples,coverage,fuzzing",
+            "--max-examples",
+            str(ANCHORED_EXAMPLES),
+            "--include-path",
+            "/v1/plan",
+        ],
+        env={"FFPLAN_SCHEMATHESIS_ANCHOR": "1", "FFPLAN_SCHEMATHESIS_TALLY": str(tally)},
+    )
+    assert run.returncode == 0, run.stdout[-8000:] + run.stderr[-4000:]
+    rows = [json.loads(line) for line in tally.read_text(encoding="utf-8").splitlines()]
+    assert len(rows) >= ANCHORED_EXAMPLES, len(rows)
+    assert {row["phase"] for row in rows} >= {"examples", "fuzzing"}
+    reached = [row for row in rows if row["status"] != 422 or row["code"] != "validation_error"]
+    assert len(reached) >= 0.9 * len(rows), f"{len(reached)} of {len(rows)} cases reached the planner"
+    assert all(row["status"] in (200, 422, 503) for row in rows)
+    document = httpx.get(f"{live_server.base_url}/openapi.json", timeout=10).json()
+    items = document["components"]["schemas"]["LimitsSpec"]["properties"]["torque_nm"]["anyOf"][0]["items"]
+    lowest = min(min(row["torque_nm"]) for row in rows)
+    highest = max(max(row["torque_nm"]) for row in rows)
+    assert items["minimum"] <= lowest <= items["minimum"] * 1.01, lowest
+    assert items["maximum"] / 1.01 <= highest <= items["maximum"], highest
 
 
 def _comparable(body: dict[str, Any]) -> dict[str, Any]:
