@@ -150,6 +150,24 @@ def test_schemathesis_finds_no_server_error(live_server: LiveServer, tmp_path: P
     assert "passed" in run.stdout and "positive_data_is_not_invalid" not in run.stdout
 
 
+def torque_range_nm(document: dict[str, Any]) -> tuple[float, float]:
+    """The [minimum, maximum] the OpenAPI ``document`` gives each of ``limits.torque_nm`` [N m]."""
+
+    def resolve(schema: dict[str, Any]) -> dict[str, Any]:
+        while "$ref" in schema:
+            node: Any = document
+            for key in schema["$ref"].removeprefix("#/").split("/"):
+                node = node[key]
+            schema = node
+        return schema
+
+    limits = resolve(document["components"]["schemas"]["PlanRequest"]["properties"]["limits"])
+    torque = resolve(limits["properties"]["torque_nm"])
+    array = next(resolve(s) for s in torque.get("anyOf", [torque]) if resolve(s).get("type") == "array")
+    items = resolve(array["items"])
+    return float(items["minimum"]), float(items["maximum"])
+
+
 #: Fuzzing cases of the anchored run (the examples and coverage phases add 17). Against commit 5a21c46
 #: (torque limits only > 0) about a quarter of them answered 500 (issue 11 item 1: 51 to 58 of 200 with
 #: seeds 1 to 5), the first within the first 17 fuzzing cases.
@@ -186,11 +204,11 @@ def test_schemathesis_min_time_anchored_reaches_the_planner(live_server: LiveSer
     assert len(reached) >= 0.9 * len(rows), f"{len(reached)} of {len(rows)} cases reached the planner"
     assert all(row["status"] in (200, 422, 503) for row in rows)
     document = httpx.get(f"{live_server.base_url}/openapi.json", timeout=10).json()
-    items = document["components"]["schemas"]["LimitsSpec"]["properties"]["torque_nm"]["anyOf"][0]["items"]
+    least, most = torque_range_nm(document)
     lowest = min(min(row["torque_nm"]) for row in rows)
     highest = max(max(row["torque_nm"]) for row in rows)
-    assert items["minimum"] <= lowest <= items["minimum"] * 1.01, lowest
-    assert items["maximum"] / 1.01 <= highest <= items["maximum"], highest
+    assert least <= lowest <= least * 1.01, lowest
+    assert most / 1.01 <= highest <= most, highest
 
 
 def _comparable(body: dict[str, Any]) -> dict[str, Any]:
