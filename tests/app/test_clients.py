@@ -194,6 +194,8 @@ def test_schemathesis_min_time_anchored_reaches_the_planner(live_server: LiveSer
             str(ANCHORED_EXAMPLES),
             "--include-path",
             "/v1/plan",
+            "--generation-database",
+            "none",  # no examples replayed from an earlier run: the seed alone decides the cases
         ],
         env={"FFPLAN_SCHEMATHESIS_ANCHOR": "1", "FFPLAN_SCHEMATHESIS_TALLY": str(tally)},
     )
