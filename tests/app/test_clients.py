@@ -169,8 +169,8 @@ def torque_range_nm(document: dict[str, Any]) -> tuple[float, float]:
 
 
 #: Fuzzing cases of the anchored run (the examples and coverage phases add 17). Against commit 5a21c46
-#: (torque limits only > 0) about a quarter of them answered 500 (issue 11 item 1: 51 to 58 of 200 with
-#: seeds 1 to 5), the first within the first 17 fuzzing cases.
+#: (torque limits only > 0), 57 to 129 of them answered 500 (issue 11 item 1) with seeds 1 to 5 and the
+#: seed here, the first fuzzing case each time; without the anchor, none of 345 cases did.
 ANCHORED_EXAMPLES = 200
 
 
