@@ -270,8 +270,8 @@ def test_lp_theta0_range_with_the_band_against_the_brute_force(
     limits: Limits,
     params_band: tuple[tuple[float, float] | None, float | None],
 ) -> None:
-    """The LP's θ0_fin range with the band's rows (margin 1e-3 on an 11-point grid): a brute-force b4
-    search finds steps within the band at its ends and none 0.2° beyond them."""
+    """The θ0_fin range with the band: a brute-force b4 search finds steps within the band just inside
+    its ends and none 1e-4° beyond them."""
     report = solver.feasibility(SYSTEM, start, goal, solver.AttitudeWindow.free(), limits=limits)
     reach = report.single_step.theta0_final_range
     assert report.single_step.feasible and reach is not None
@@ -280,11 +280,13 @@ def test_lp_theta0_range_with_the_band_against_the_brute_force(
         SYSTEM, start, goal, solver.AttitudeWindow.free()
     ).single_step.theta0_final_range
     assert plain is not None and reach.width < plain.width  # the band narrows the reach
+    # The range is exact (solver/theta_range.py): at its ends the b4 interval is a single point, which
+    # the grid search's rounding may miss, so it probes 1e-7 rad inside them.
     for theta, feasible in (
-        (reach.lo, True),
-        (reach.hi, True),
-        (reach.lo - r(0.2), False),
-        (reach.hi + r(0.2), False),
+        (reach.lo + 1e-7, True),
+        (reach.hi - 1e-7, True),
+        (reach.lo - r(1e-4), False),
+        (reach.hi + r(1e-4), False),
     ):
         found = feasible_b4s(REF, start, JointConfig(theta, goal.theta1, goal.theta2), band)
         assert (found.size > 0) is feasible, d(theta)
