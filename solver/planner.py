@@ -18,11 +18,12 @@ from solver.cycles import plan_multi_step, plan_orientation, refine_intervals, r
 from solver.errors import InputError
 from solver.families import FamilyShape, PaperFamily, build_family_plan, optimise_family
 from solver.feasibility import SingleStepRange, bound_refusal, single_step_range
-from solver.joint_limits import limit_margins, x_band
+from solver.joint_limits import x_band
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
 from solver.nlp import expired
 from solver.optimise import optimise_single_step
+from solver.plan_limits import enforce_limits
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.refine import RefineSettings, build_refined_plan
 from solver.refine import refine as refine_trajectory
@@ -236,7 +237,10 @@ class PlanningProblem:
             status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
             if status is PlanStatus.OUTSIDE_BOUNDS:
                 status = PlanStatus.NO_SINGLE_STEP_SOLUTION
-            return PlanResult(status, f"{status.message}: {feas.detail}", bounds)
+            refusal = PlanResult(status, f"{status.message}: {feas.detail}", bounds)
+            if status is PlanStatus.LIMITS_INFEASIBLE and not self.shape.is_paper:
+                return self._richer_within_limits(problem, start, goal, bounds, refusal)
+            return refusal
         if problem.degenerate:  # q2 held at 0 or π: the one step there is (b4 = 0), no optimisation
             b4, theta0_final = feas.centre
             duration = self.duration
@@ -276,6 +280,28 @@ class PlanningProblem:
         )
         return self._check_limits(result)
 
+    def _richer_within_limits(
+        self,
+        problem: SingleStepProblem,
+        start: JointConfig,
+        goal: JointConfig,
+        bounds: BaseRotationBounds,
+        refusal: PlanResult,
+    ) -> PlanResult:
+        """No paper-family step keeps the joint ranges or the disc, but a richer family may: optimise it
+        with the limits, warm-started from the paper family's step without them (``refusal`` when
+        there is none, or when the richer family does not keep them either)."""
+        plain = single_step_range(self.system, start, goal, self.goal_attitude, self.settings)
+        if not plain.feasible or plain.centre is None:
+            return refusal
+        warm = PaperFamily().start(problem, *plain.centre)
+        family = optimise_family(problem, self.shape, warm=warm, settings=self.settings, **self._common())
+        result = self._check_limits(build_family_plan(problem, family, self.samples, bounds))
+        if result.success:
+            return result
+        shape = f"({self.u_degree}, {self.w_extra})"
+        return replace(refusal, message=f"{refusal.message}; the {shape} family found none: {result.message}")
+
     def _common(self) -> dict[str, Any]:
         """The arguments every stage takes from the request: objective, goal window, limits, duration."""
         return {
@@ -286,26 +312,8 @@ class PlanningProblem:
         }
 
     def _check_limits(self, result: PlanResult) -> PlanResult:
-        """Turn a plan that breaks the given limits into :attr:`PlanStatus.LIMITS_INFEASIBLE`; a plan
-        that keeps them gets its margins to the joint ranges and the keep-out circle."""
-        if not result.success or result.plan is None:
-            return result
-        plan = result.plan
-        broken = self.limits.broken_by(plan.peak_torque, plan.peak_joint_rate)
-        if self.limits.has_ranges:
-            margins = limit_margins(self.system, self.limits, plan.trajectory, plan.certificate)
-            broken = "; ".join(b for b in (broken, margins.broken(self.limits)) if b)
-            result = replace(result, plan=replace(plan, margins=margins))
-        if not broken:
-            return result
-        return PlanResult(
-            PlanStatus.LIMITS_INFEASIBLE,
-            f"{PlanStatus.LIMITS_INFEASIBLE.message}: {broken}",
-            result.bounds,
-            None,
-            result.certificate,
-            result.solver,
-        )
+        """:func:`~solver.plan_limits.enforce_limits` with this request's system and limits."""
+        return enforce_limits(self.system, self.limits, result)
 
 
 def _timeout(bounds: BaseRotationBounds) -> PlanResult:
