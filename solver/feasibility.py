@@ -286,7 +286,7 @@ def feasibility(
     fixed = goal_attitude is None and attitude is Attitude.ANGLE
     check_ranges(system, limits, s, g, goal_theta0=fixed)
     band = x_band(system, limits)
-    rng = CycleRange.for_start(s, check_max_sweep(max_sweep))
+    rng = CycleRange.for_limits(system, s, limits, check_max_sweep(max_sweep))
     if attitude is Attitude.ORIENTATION and goal_attitude is None:
         g = JointConfig(orientation_target(system, s, g, rng, settings, limits), g.theta1, g.theta2)
     cycles: CycleReport | None = None
@@ -294,7 +294,7 @@ def feasibility(
         aim = g
         if goal_attitude is not None:
             aim = JointConfig(
-                window_target(goal_attitude.lo, goal_attitude.hi, s, g, system), g.theta1, g.theta2
+                window_target(goal_attitude.lo, goal_attitude.hi, s, g, system, rng), g.theta1, g.theta2
             )
         cycles = cycle_report(system, s, aim, rng)
     bounds = base_rotation_bounds(system, s, g, band)
