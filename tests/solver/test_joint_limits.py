@@ -264,14 +264,15 @@ def test_window_refusal_names_the_range_and_the_best_miss_over_the_window() -> N
         (START_K, goal_k(-50.0), Limits(keep_out_radius=0.95), (None, 0.95)),
     ],
 )
-def test_lp_theta0_range_with_the_band_against_the_brute_force(
+def test_theta0_reach_with_the_band_against_the_brute_force(
     start: JointConfig,
     goal: JointConfig,
     limits: Limits,
     params_band: tuple[tuple[float, float] | None, float | None],
 ) -> None:
-    """The LP's θ0_fin range with the band's rows (margin 1e-3 on an 11-point grid): a brute-force b4
-    search finds steps within the band at its ends and none 0.2° beyond them."""
+    """The θ0_fin reach with the band (the LP's with its rows, margin 1e-3, or the exact range): a
+    brute-force b4 search finds steps within the band just inside its ends (by 0.1% of its width) and
+    none 0.2° beyond them."""
     report = solver.feasibility(SYSTEM, start, goal, solver.AttitudeWindow.free(), limits=limits)
     reach = report.single_step.theta0_final_range
     assert report.single_step.feasible and reach is not None
@@ -281,8 +282,8 @@ def test_lp_theta0_range_with_the_band_against_the_brute_force(
     ).single_step.theta0_final_range
     assert plain is not None and reach.width < plain.width  # the band narrows the reach
     for theta, feasible in (
-        (reach.lo, True),
-        (reach.hi, True),
+        (reach.lo + 1e-3 * reach.width, True),
+        (reach.hi - 1e-3 * reach.width, True),
         (reach.lo - r(0.2), False),
         (reach.hi + r(0.2), False),
     ):
