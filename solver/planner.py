@@ -224,12 +224,15 @@ class PlanningProblem:
         if self.goal_attitude is None and not (problem.singular_start or problem.singular_end):
             # θ0_fin fixed: the feasibility map is the b4 interval, computed exactly (tangency roots);
             # its midpoint is its Chebyshev centre. The LP serves the window case and the refusals.
-            exact = PaperFamily().b4_interval(problem, goal.theta0)
+            # a richer family may keep limits no quartic step keeps: it starts from the unlimited map
+            mapped = problem if self.shape.is_paper else SingleStepProblem(self.system, start, goal)
+            exact = PaperFamily().b4_interval(mapped, goal.theta0)
         if exact is not None and math.isfinite(exact.lo) and math.isfinite(exact.hi):
             centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
             feas = SingleStepRange(True, PlanStatus.OK, "", None, exact, centre)
         else:
-            feas = single_step_range(self.system, start, goal, self.goal_attitude, self.settings, self.limits)
+            limits = self.limits if self.shape.is_paper else None
+            feas = single_step_range(self.system, start, goal, self.goal_attitude, self.settings, limits)
         if not feas.feasible or feas.centre is None:
             status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
             if status is PlanStatus.OUTSIDE_BOUNDS:
