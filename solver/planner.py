@@ -240,10 +240,7 @@ class PlanningProblem:
             status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
             if status is PlanStatus.OUTSIDE_BOUNDS:
                 status = PlanStatus.NO_SINGLE_STEP_SOLUTION
-            refusal = PlanResult(status, f"{status.message}: {feas.detail}", bounds)
-            if status is PlanStatus.LIMITS_INFEASIBLE and not self.shape.is_paper:
-                return self._richer_within_limits(problem, start, goal, bounds, refusal)
-            return refusal
+            return PlanResult(status, f"{status.message}: {feas.detail}", bounds)
         if problem.degenerate:  # q2 held at 0 or π: the one step there is (b4 = 0), no optimisation
             b4, theta0_final = feas.centre
             duration = self.duration
@@ -282,28 +279,6 @@ class PlanningProblem:
             result.status, result.message, bounds, result.plan, result.certificate, outcome.stats
         )
         return self._check_limits(result)
-
-    def _richer_within_limits(
-        self,
-        problem: SingleStepProblem,
-        start: JointConfig,
-        goal: JointConfig,
-        bounds: BaseRotationBounds,
-        refusal: PlanResult,
-    ) -> PlanResult:
-        """No paper-family step keeps the joint ranges or the disc, but a richer family may: optimise it
-        with the limits, warm-started from the paper family's step without them (``refusal`` when
-        there is none, or when the richer family does not keep them either)."""
-        plain = single_step_range(self.system, start, goal, self.goal_attitude, self.settings)
-        if not plain.feasible or plain.centre is None:
-            return refusal
-        warm = PaperFamily().start(problem, *plain.centre)
-        family = optimise_family(problem, self.shape, warm=warm, settings=self.settings, **self._common())
-        result = self._check_limits(build_family_plan(problem, family, self.samples, bounds))
-        if result.success:
-            return result
-        shape = f"({self.u_degree}, {self.w_extra})"
-        return replace(refusal, message=f"{refusal.message}; the {shape} family found none: {result.message}")
 
     def _common(self) -> dict[str, Any]:
         """The arguments every stage takes from the request: objective, goal window, limits, duration."""
