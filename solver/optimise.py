@@ -265,6 +265,10 @@ def optimise_single_step(
         status, detail = _range_miss(problem, limits, tries, status, detail)
         return OptimiseOutcome(status, detail, b4, theta0_final, duration, None, run.stats)
     cert = problem.certificate(b4, theta0_final)
+    if not cert.satisfied and fixed_b4 is None:
+        # the grid missed a violation between its nodes: a b4 of the exact interval near the optimum's
+        # is a step that may be flown (a neighbour of the optimum, not a new optimum)
+        b4, cert = _into_exact_interval(problem, b4, theta0_final, cert)
     if not cert.satisfied:
         detail = f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])"
         return OptimiseOutcome(PlanStatus.SOLVER_FAILED, detail, b4, theta0_final, duration, cert, run.stats)
@@ -273,6 +277,21 @@ def optimise_single_step(
         step = Trajectory((problem.segment(b4, theta0_final, duration),))
         final_duration = step.shortest_duration(limits.torque, limits.joint_rate)
     return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, run.stats)
+
+
+def _into_exact_interval(
+    problem: SingleStepProblem, b4: float, theta0_final: float, cert: Certificate
+) -> tuple[float, Certificate]:
+    """``b4`` moved into the exact b4 interval at ``theta0_final``, 5% of its width inside its ends (at an
+    end x touches the band with zero slope: a kink in q2, unbounded torques), with the new step's
+    certificate; unchanged when there is no such interval or it does not help."""
+    interval = problem.exact_b4_interval(theta0_final)
+    if interval is None or not (math.isfinite(interval.lo) and math.isfinite(interval.hi)):
+        return b4, cert
+    pad = 0.05 * (interval.hi - interval.lo)
+    moved = min(max(b4, interval.lo + pad), interval.hi - pad)
+    moved_cert = problem.certificate(moved, theta0_final)
+    return (moved, moved_cert) if moved_cert.satisfied else (b4, cert)
 
 
 def _range_miss(

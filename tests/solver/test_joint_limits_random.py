@@ -86,10 +86,21 @@ ENDS_ON_RANGE = (
     Limits(q2=(0.5, 2.6603981633974483)),
 )
 
+#: Keep-out only: the NLP's grid misses x = 1.00006 between its nodes, so its optimum fails the exact
+#: certificate, while b4 in [−4.51, −3.20] keeps the band (found by this test): the planner must answer
+#: with a step of the exact b4 interval, not solver_failed.
+GRID_MISSES = (
+    ((1.0, 1.0, 1.0, 0.0), (1.0, 1.0, 1.09375, 1.1875), (2.0, 1.0, 0.75, 1.0)),
+    JointConfig(0.0, 0.0, 0.5625),
+    JointConfig(5.03468326454616, -1.0, 1.25),
+    Limits(keep_out_radius=1.8030606738468702),
+)
+
 
 @SETTINGS
 @given(requests())
 @example(ENDS_ON_RANGE)
+@example(GRID_MISSES)
 def test_single_steps_keep_the_limits_and_refusals_have_no_step(
     request_: tuple[SystemParams, JointConfig, JointConfig, Limits],
 ) -> None:
