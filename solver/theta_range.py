@@ -1,4 +1,5 @@
-"""The exact single-step θ0_fin range: the ends of {θ0_fin : the exact b4 interval is non-empty}.
+"""The exact single-step θ0_fin range (docs/method.md fact 9): the ends of {θ0_fin : the exact b4 interval
+is non-empty}.
 
 x(ω) = A(ω) b4 + B(ω) θ0_fin + C(ω) (docs/method.md fact 1). b4 enters u(ω) as b4 ω²(ω − h)² (zero
 value and slope at both ends) and θ0_fin through a cubic Hermite term, so in t = ω − h/2, with e = h/2,
