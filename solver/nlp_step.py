@@ -128,7 +128,10 @@ def edge_rows(k: Any, params: Params, slopes: tuple[Any, Any]) -> list[Any]:
         )
     for base, pair in ((0, slopes), (4, tuple(q1_slopes))):
         start, goal = pair[0] * h, pair[1] * h  # > 0: rising along the motion
-        rows += [-e[base] * start, e[base + 1] * start, e[base + 2] * goal, -e[base + 3] * goal]
+        terms = (-start, start, goal, -goal)
+        # an end off its limits gets the inactive row −1 <= 0, not 0 <= 0: a row that is always active
+        # with a zero gradient breaks IPOPT's interior (it reported feasible problems infeasible)
+        rows += [e[base + i] * terms[i] - (1.0 - e[base + i]) for i in range(4)]
     return rows
 
 

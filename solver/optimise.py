@@ -9,7 +9,6 @@ exact certificate is run; a solution that fails it is not a success.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -38,6 +37,7 @@ from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
 from solver.segments import QuarticSegment, Segment, Trajectory
 from solver.single_step import SingleStepProblem
+from solver.step_rescue import into_exact_interval, range_miss, scalar_search
 
 FloatArray = np.ndarray[Any, np.dtype[np.float64]]
 
@@ -260,15 +260,20 @@ def optimise_single_step(
     status, detail = plan_status(run.status, limited=limited or limits.has_ranges)
     if status is PlanStatus.OK and not np.all(np.isfinite(z)):
         status, detail = PlanStatus.SOLVER_FAILED, "IPOPT returned a non-finite point"
+    if status is not PlanStatus.OK and status is not PlanStatus.SOLVER_TIMEOUT and fixed_b4 is None:
+        rescued = scalar_search(problem, objective, window, duration, limits, run.stats)
+        if rescued is not None:
+            b4, final, cert, stats = rescued
+            return OptimiseOutcome(PlanStatus.OK, "", b4, problem.goal.theta0, final, cert, stats)
     if status is not PlanStatus.OK:
         tries = [(b4, theta0_final), (b4_of(np.asarray(start_z)), start_z[1])]
-        status, detail = _range_miss(problem, limits, tries, status, detail)
+        status, detail = range_miss(problem, limits, tries, status, detail)
         return OptimiseOutcome(status, detail, b4, theta0_final, duration, None, run.stats)
     cert = problem.certificate(b4, theta0_final)
     if not cert.satisfied and fixed_b4 is None:
         # the grid missed a violation between its nodes: a b4 of the exact interval near the optimum's
         # is a step that may be flown (a neighbour of the optimum, not a new optimum)
-        b4, cert = _into_exact_interval(problem, b4, theta0_final, cert)
+        b4, cert = into_exact_interval(problem, b4, theta0_final, cert)
     if not cert.satisfied:
         detail = f"the optimum fails the exact certificate (x in [{cert.x_min:.6g}, {cert.x_max:.6g}])"
         return OptimiseOutcome(PlanStatus.SOLVER_FAILED, detail, b4, theta0_final, duration, cert, run.stats)
@@ -277,44 +282,6 @@ def optimise_single_step(
         step = Trajectory((problem.segment(b4, theta0_final, duration),))
         final_duration = step.shortest_duration(limits.torque, limits.joint_rate)
     return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, run.stats)
-
-
-def _into_exact_interval(
-    problem: SingleStepProblem, b4: float, theta0_final: float, cert: Certificate
-) -> tuple[float, Certificate]:
-    """``b4`` moved into the exact b4 interval at ``theta0_final``, 5% of its width inside its ends (at an
-    end x touches the band with zero slope: a kink in q2, unbounded torques), with the new step's
-    certificate; unchanged when there is no such interval or it does not help."""
-    interval = problem.exact_b4_interval(theta0_final)
-    if interval is None or not (math.isfinite(interval.lo) and math.isfinite(interval.hi)):
-        return b4, cert
-    pad = 0.05 * (interval.hi - interval.lo)
-    moved = min(max(b4, interval.lo + pad), interval.hi - pad)
-    moved_cert = problem.certificate(moved, theta0_final)
-    return (moved, moved_cert) if moved_cert.satisfied else (b4, cert)
-
-
-def _range_miss(
-    problem: SingleStepProblem,
-    limits: Limits,
-    tries: list[tuple[float, float]],
-    status: PlanStatus,
-    detail: str,
-) -> tuple[PlanStatus, str]:
-    """A failed solve under joint ranges: the first flyable step of ``tries`` ((b4, θ0_fin): the last
-    point, then the start point); when it breaks a range, LIMITS_INFEASIBLE naming the limit and by
-    how much that attempt missed it; otherwise the status and detail unchanged."""
-    if status is PlanStatus.SOLVER_TIMEOUT or not limits.has_ranges:
-        return status, detail
-    for b4, theta0_final in tries:
-        cert = problem.certificate(b4, theta0_final) if math.isfinite(b4 + theta0_final) else None
-        if cert is None or not cert.satisfied:
-            continue
-        broken = ranges_broken(problem, limits, problem.segment(b4, theta0_final, 1.0), cert)
-        if not broken:
-            return status, detail
-        return PlanStatus.LIMITS_INFEASIBLE, f"the best attempt ({detail}): {broken}"
-    return status, detail
 
 
 def peak_grid(

@@ -96,11 +96,21 @@ GRID_MISSES = (
     Limits(keep_out_radius=1.8030606738468702),
 )
 
+#: Keep-out only on a unit system: IPOPT reported Infeasible_Problem_Detected (an always-active zero
+#: row), while b4 in [2.40, 3.53] keeps the band (found by this test).
+ZERO_ROW = (
+    ((1.0, 1.0, 1.0, 0.0), (1.0, 1.0, 1.0, 1.0), (1.0, 1.0, 1.0, 1.0)),
+    JointConfig(0.0, 0.0, -2.25),
+    JointConfig(3.0078336433147657, -1.0, -1.5625),
+    Limits(keep_out_radius=0.8623530335973323),
+)
+
 
 @SETTINGS
 @given(requests())
 @example(ENDS_ON_RANGE)
 @example(GRID_MISSES)
+@example(ZERO_ROW)
 def test_single_steps_keep_the_limits_and_refusals_have_no_step(
     request_: tuple[SystemParams, JointConfig, JointConfig, Limits],
 ) -> None:

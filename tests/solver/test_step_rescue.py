@@ -1,0 +1,58 @@
+"""A single step IPOPT gives up on, or whose optimum falls between the NLP's grid points, is still
+planned when the exact b4 interval says one exists (solver/step_rescue.py): found by the random limits
+test (tests/solver/test_joint_limits_random.py) on small unit systems."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import solver
+from solver import JointConfig, Limits, Method, Objective, PlanStatus
+from tests.solver.checks import assert_momentum_quadrature, ok_plan
+from tests.solver.independent import make_system, reference_coefficients
+from tests.solver.limit_checks import band_of, feasible_b4s
+
+#: Unit masses, inertias and lengths; IPOPT reports Infeasible_Problem_Detected for min_torque_squared
+#: from the exact interval's centre, a feasible start.
+UNIT = ((1.0, 1.0, 1.0, 0.0), (1.0, 1.0, 1.0, 1.0), (1.0, 1.0, 1.0, 1.0))
+START = JointConfig(0.0, 0.0, -2.25)
+GOAL = JointConfig(3.0078336433147657, -1.0, -1.5625)
+
+
+@pytest.mark.parametrize("objective", [Objective.MIN_TORQUE_SQUARED, Objective.MIN_PEAK_TORQUE])
+@pytest.mark.parametrize("radius", [None, 0.0, 0.8623530335973323])
+def test_a_step_the_nlp_gives_up_on_is_planned(objective: Objective, radius: float | None) -> None:
+    system = make_system(UNIT)
+    limits = Limits(keep_out_radius=radius)
+    result = solver.plan(START, GOAL, system=system, objective=objective, limits=limits,
+                         method=Method.SINGLE_STEP)  # fmt: skip
+    assert result.status is PlanStatus.OK, result.message
+    plan = ok_plan(result)
+    ref = reference_coefficients(UNIT)
+    # the test's own brute force: the plan's b4 lies among the b4 that keep the band
+    found = feasible_b4s(ref, START, GOAL, band_of(UNIT, None, radius))
+    assert plan.b4 is not None and found.size > 0 and found[0] <= plan.b4 <= found[-1]
+    final = plan.trajectory.evaluate(np.array([plan.duration]))
+    assert abs(float(final.theta0[0]) - GOAL.theta0) <= 1e-9
+    assert_momentum_quadrature(plan, ref, tol=1e-6)
+
+
+def test_the_scalar_search_is_not_worse_than_a_dense_scan() -> None:
+    """The bounded search's ∫τ² is within 1e-6 of the best of 2001 b4 over the feasible interval (found by
+    the test's brute force, 5% inside its ends)."""
+    system = make_system(UNIT)
+    result = solver.plan(START, GOAL, system=system, objective=Objective.MIN_TORQUE_SQUARED,
+                         method=Method.SINGLE_STEP)  # fmt: skip
+    plan = ok_plan(result)
+    assert result.solver.name == "bounded_scalar"
+    best = np.inf
+    found = feasible_b4s(reference_coefficients(UNIT), START, GOAL, (-1.0, 1.0))  # the test's own
+    lo, hi = float(found[0]), float(found[-1])
+    pad = 0.05 * (hi - lo)
+    for b4 in np.linspace(lo + pad, hi - pad, 2001):
+        trial = solver.plan(START, GOAL, system=system, objective=Objective.FIXED_B4, b4=float(b4),
+                            method=Method.SINGLE_STEP, samples=2)  # fmt: skip
+        if trial.plan is not None:
+            best = min(best, trial.plan.effort)
+    assert plan.effort <= best * (1.0 + 1e-6)
