@@ -19,7 +19,17 @@ from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
-from solver.nlp import Nlp, Params, Run, balanced_duration, cached, coarse_options, plan_status, solve_stages
+from solver.nlp import (
+    Nlp,
+    Params,
+    Run,
+    balanced_duration,
+    cached,
+    coarse_options,
+    expired,
+    plan_status,
+    solve_stages,
+)
 from solver.nlp import solver_builds as _solver_builds
 from solver.nlp_step import (
     edge_flags,
@@ -260,7 +270,14 @@ def optimise_single_step(
     status, detail = plan_status(run.status, limited=limited or limits.has_ranges)
     if status is PlanStatus.OK and not np.all(np.isfinite(z)):
         status, detail = PlanStatus.SOLVER_FAILED, "IPOPT returned a non-finite point"
-    if status is not PlanStatus.OK and status is not PlanStatus.SOLVER_TIMEOUT and fixed_b4 is None:
+    # IPOPT gave up on its own (not at the request's iteration or time limit, which are answers)
+    gave_up = (
+        status in (PlanStatus.SOLVER_FAILED, PlanStatus.LIMITS_INFEASIBLE, PlanStatus.NO_SINGLE_STEP_SOLUTION)
+        and run.stats.status not in ("Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded")
+        and fixed_b4 is None
+        and not expired(settings.deadline)
+    )
+    if gave_up:
         rescued = scalar_search(problem, objective, window, duration, limits, run.stats)
         if rescued is not None:
             b4, final, cert, stats = rescued
