@@ -140,7 +140,9 @@ def _final_approach(
         q_star = q2_mid
     else:
         c = (-k.alpha0 * rest / d1 - k.alpha1 - k.alpha2) / (2.0 * k.alpha3)
-        slack = 1e-9 * max(1.0, abs(c))
+        # rounding in ``rest`` is amplified by 1/d1: allow what half the reach tolerance of θ0 gives
+        reach = 0.5 * REACH_TOL * max(1.0, abs(goal.theta0)) * k.alpha0 / (2.0 * k.alpha3 * abs(d1))
+        slack = max(1e-9 * max(1.0, abs(c)), reach)
         if not c_min - slack <= c <= c_max + slack:
             return None
         # acos is ill-conditioned at ±1 (a rounding error of 1e-16 in c moves q2 by 1e-8): at an extreme,

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, note, settings
+from hypothesis import example, given, note, settings
 from hypothesis import strategies as st
 
 import solver
@@ -317,6 +317,12 @@ def test_min_time_beats_a_scan_over_cycle_counts_and_sweeps(theta0_deg: float) -
     st.one_of(st.sampled_from([0.0, 1.0, 2.0]), st.floats(0.0, 5.0)),
     st.floats(0.5, math.pi),
 )
+# found by this test: a final approach of 6e-8 rad turns rounding in θ0 into an elbow cosine past the
+# extreme (it was refused "misses the goal")
+@example(
+    ((0.5, 104.587, 0.58769, 0.0), (326.84, 189.52, 1.0804, 0.98248), (1822.63, 441.14, 0.65116, 0.88217)),
+    1.0, 2.184914571949754, 2.1384793530713475, 5.96e-8, 1.0, 1.0, 2.9713933963293337,
+)  # fmt: skip
 def test_random_multi_step_plans_reach_their_goals_with_the_least_cycles(
     params: SystemParams,
     sigma: float,
