@@ -280,7 +280,7 @@ def test_certificate_covers_the_whole_range_a_turning_w_visits() -> None:
     assert np.max(np.abs(inside)) < 1.0 or not cert.satisfied
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)  # seeded, like the other property tests
 @given(
     st.sampled_from(SHAPES),
     st.lists(st.floats(-300.0, 300.0), min_size=5, max_size=5),
