@@ -35,6 +35,7 @@ from solver.families import (
 from solver.model import Coefficients
 from solver.segments import SegmentKind, Trajectory
 from tests.paper_cases import CASES, TABLE1
+from tests.solver.test_properties import SETTINGS
 
 DURATION = 10.0
 SHAPES = [FamilyShape(n, k) for n, k in product(U_DEGREES, W_EXTRAS)]
@@ -280,7 +281,7 @@ def test_certificate_covers_the_whole_range_a_turning_w_visits() -> None:
     assert np.max(np.abs(inside)) < 1.0 or not cert.satisfied
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)  # seeded, like the other property tests
+@settings(SETTINGS, max_examples=60)  # seeded, like the other property tests
 @given(
     st.sampled_from(SHAPES),
     st.lists(st.floats(-300.0, 300.0), min_size=5, max_size=5),

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, assume, event, example, given, note, settings
+from hypothesis import assume, event, example, given, note, settings
 from hypothesis import strategies as st
 
 import solver
@@ -25,14 +25,7 @@ from tests.solver.independent import (
     x_of_w,
 )
 from tests.solver.limit_checks import assert_keeps, band_of, feasible_b4s, link_lengths_of
-
-SETTINGS = settings(
-    derandomize=True,
-    database=None,
-    deadline=None,
-    max_examples=80,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
-)
+from tests.solver.test_properties import SETTINGS
 
 
 @st.composite
@@ -106,7 +99,7 @@ ZERO_ROW = (
 )
 
 
-@SETTINGS
+@settings(SETTINGS, max_examples=80)
 @given(requests())
 @example(ENDS_ON_RANGE)
 @example(GRID_MISSES)
