@@ -1,11 +1,13 @@
 """Independent checks of the joint ranges and the keep-out disc (docs/method.md fact 8), written here
-from the geometry and the paper's quartic, not from solver/joint_limits.py: the elbow angle and the end
-effector's distance from the base CM along a planned motion, and a brute-force search for single steps
-that keep x = cos q2 within [x_lo, x_hi]."""
+from the geometry and the paper's quartic, not from solver/joint_limits.py: the joint angles and the
+elbow's and end effector's distances from the base CM along a planned motion (from the sampled absolute
+angles and the parameter table's link lengths, not from the code's q1, q2 or margins), and a
+brute-force search for single steps that keep x = cos q2 within [x_lo, x_hi]."""
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,32 +26,63 @@ def link_lengths_of(params: SystemParams) -> tuple[float, float]:
     return l1 + r1, l2 + r2
 
 
-def dense_arm(plan: Plan, params: SystemParams, n: int = DENSE) -> tuple[FloatArray, FloatArray]:
-    """q2 = θ2 − θ1 [rad] and the end effector's distance from the base CM [m] at ``n`` instants.
+@dataclass(frozen=True)
+class Extent:
+    """What a plan visits at :data:`DENSE` instants: the q1 and q2 ranges [rad] and the least distance [m]
+    of the elbow and of the end effector from the base CM."""
 
-    The shoulder is at the base CM (r0 = 0), so the end effector sits at L1 e(θ1) + L2 e(θ2) from it."""
+    q1: tuple[float, float]
+    q2: tuple[float, float]
+    elbow: float
+    end_effector: float
+
+    def q2_margin(self, rng: tuple[float, float]) -> float:
+        """Smallest distance of q2 to the nearer end of ``rng`` (negative: outside)."""
+        return min(self.q2[0] - rng[0], rng[1] - self.q2[1])
+
+    def clearance(self, radius: float) -> float:
+        """Least distance of the elbow and the end effector from the base CM, minus ``radius``."""
+        return min(self.elbow, self.end_effector) - radius
+
+
+def extent(plan: Plan, params: SystemParams, n: int = DENSE) -> Extent:
+    """The :class:`Extent` of ``plan`` at ``n`` instants, ends included, from the sampled θ0, θ1, θ2:
+    q1 = θ1 − θ0, q2 = θ2 − θ1 (wrapped into (−π, π]), the elbow at r0 e(θ0) + L1 e(θ1) and the end
+    effector at r0 e(θ0) + L1 e(θ1) + L2 e(θ2) from the base CM."""
+    r0 = params[0][3]
+    big1, big2 = link_lengths_of(params)
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, n))
-    big_l1, big_l2 = link_lengths_of(params)
-    px = big_l1 * np.cos(m.theta1) + big_l2 * np.cos(m.theta2)
-    py = big_l1 * np.sin(m.theta1) + big_l2 * np.sin(m.theta2)
-    q2 = np.angle(np.exp(1j * (m.theta2 - m.theta1)))
-    return np.asarray(q2, dtype=float), np.asarray(np.hypot(px, py), dtype=float)
+    q1 = m.theta1 - m.theta0
+    q2 = np.remainder(m.theta2 - m.theta1 + math.pi, 2.0 * math.pi) - math.pi
+    ex = r0 * np.cos(m.theta0) + big1 * np.cos(m.theta1)
+    ey = r0 * np.sin(m.theta0) + big1 * np.sin(m.theta1)
+    px, py = ex + big2 * np.cos(m.theta2), ey + big2 * np.sin(m.theta2)
+    return Extent(
+        (float(q1.min()), float(q1.max())),
+        (float(q2.min()), float(q2.max())),
+        float(np.hypot(ex, ey).min()),
+        float(np.hypot(px, py).min()),
+    )
 
 
 def assert_keeps(
-    plan: Plan, params: SystemParams, q2: tuple[float, float] | None, radius: float | None
-) -> tuple[float, float]:
-    """The plan's q2 stays in ``q2`` and its elbow and end effector at least ``radius`` from the base CM
-    at :data:`DENSE` instants, within :data:`TOL`; returns (smallest q2 margin, smallest clearance)."""
-    q, dist = dense_arm(plan, params)
-    q_margin = clearance = math.inf
-    if q2 is not None:
-        q_margin = float(min(np.min(q) - q2[0], q2[1] - np.max(q)))
-        assert q_margin >= -TOL, f"q2 leaves [{q2[0]}, {q2[1]}] by {-q_margin} rad"
+    plan: Plan,
+    params: SystemParams,
+    q2: tuple[float, float] | None = None,
+    radius: float | None = None,
+    *,
+    q1: tuple[float, float] | None = None,
+    tol: float = TOL,
+) -> Extent:
+    """The plan stays within the given ranges [rad] and out of the disc of ``radius`` [m] at every one of
+    :data:`DENSE` instants (within ``tol``); returns its :class:`Extent`."""
+    e = extent(plan, params)
+    for name, rng, seen in (("q1", q1, e.q1), ("q2", q2, e.q2)):
+        if rng is not None:
+            assert rng[0] - tol <= seen[0] and seen[1] <= rng[1] + tol, f"{name} leaves {rng}: {seen}"
     if radius is not None:
-        clearance = float(min(np.min(dist), link_lengths_of(params)[0]) - radius)
-        assert clearance >= -TOL, f"the arm comes {-clearance} m inside the radius {radius} m"
-    return q_margin, clearance
+        assert e.clearance(radius) >= -tol, f"the arm comes {-e.clearance(radius)} m inside {radius} m"
+    return e
 
 
 def band_of(

@@ -20,7 +20,7 @@ import solver
 from solver import JointConfig, Limits, Method, Objective, PlanStatus
 from tests.solver.checks import assert_momentum_quadrature, ok_plan
 from tests.solver.independent import TABLE1, Ref, SystemParams, deg, make_system, reference_coefficients
-from tests.solver.limit_extent import assert_keeps
+from tests.solver.limit_checks import assert_keeps
 from tests.solver.test_cycles import START_A, TORQUE, assert_plan_checks, goal_a, reference_least
 from tests.solver.test_properties import SETTINGS, valid_systems
 

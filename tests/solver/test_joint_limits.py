@@ -68,7 +68,7 @@ def test_example_a_q2_range_narrows_the_bounds_and_the_plan_keeps_it() -> None:
     assert report.within_bounds and report.verdict is Verdict.THREE_STEP
     assert "the q2 range [20°, 100°]" in report.reason
     plan = ok_plan(solver.plan(START_A, GOAL_A, limits=limits))
-    q_margin, _ = assert_keeps(plan, TABLE1, Q2_A, None)
+    q_margin = assert_keeps(plan, TABLE1, Q2_A, None).q2_margin(Q2_A)
     assert plan.margins is not None and plan.margins.q2 == pytest.approx(q_margin, abs=1e-6)
     reaches_goal(plan, GOAL_A)
 
@@ -176,11 +176,11 @@ def test_keep_out_just_below_the_unlimited_plans_closest_approach() -> None:
     keeps the same kind of plan, and the plan keeps out (dense own geometry)."""
     goal = goal_k(-50.0)
     free = ok_plan(solver.plan(START_K, goal, allow_cycles=False))
-    _, closest = assert_keeps(free, TABLE1, None, 0.0)
+    closest = assert_keeps(free, TABLE1, None, 0.0).clearance(0.0)
     assert free.certificate.x_min < -0.5 and closest < 1.0
     radius = closest - 0.01
     plan = ok_plan(solver.plan(START_K, goal, limits=Limits(keep_out_radius=radius), allow_cycles=False))
-    _, clearance = assert_keeps(plan, TABLE1, None, radius)
+    clearance = assert_keeps(plan, TABLE1, None, radius).clearance(radius)
     assert plan.margins is not None and plan.margins.keep_out == pytest.approx(clearance, abs=1e-6)
     reaches_goal(plan, goal)
 
@@ -196,7 +196,7 @@ def test_keep_out_that_binds_is_kept() -> None:
     reaches_goal(plan, goal)
     free = ok_plan(solver.plan(START_K, goal, method=Method.SINGLE_STEP))
     assert free.b4 is not None
-    _, clearance = assert_keeps(free, TABLE1, None, 0.0)
+    clearance = assert_keeps(free, TABLE1, None, 0.0).clearance(0.0)
     result = solver.plan(
         START_K, goal, limits=limits, objective=Objective.FIXED_B4, b4=free.b4, method=Method.SINGLE_STEP
     )

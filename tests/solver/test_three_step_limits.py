@@ -3,7 +3,7 @@
 With a q2 range or a keep-out disc, cos q2* lies in the x band, so the reachable Δθ0 are the tight bounds
 with f1 over the band: [f1(x_hi), f1(x_lo)]·Δθ1 + Δθ02. The references here are written from fact 8 with
 the test's own coefficients (tests/solver/independent.py); every plan is checked densely by the test's
-own code (tests.solver.limit_extent.py) and its θ0 against an integration of the momentum equation.
+own code (tests/solver/limit_checks.py) and its θ0 against an integration of the momentum equation.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from solver import AttitudeWindow, JointConfig, Limits, Method, Objective, PlanS
 from solver.segments import SegmentKind
 from tests.solver.checks import assert_boundary_conditions, assert_momentum_ivp, ok_plan
 from tests.solver.independent import TABLE1, deg, paper_endpoints, reference_coefficients
-from tests.solver.limit_extent import assert_keeps
+from tests.solver.limit_checks import assert_keeps
 
 SYS = System.table1()
 REF = reference_coefficients(TABLE1)
