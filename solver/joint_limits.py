@@ -15,11 +15,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from solver.segments import ElbowSegment, LockedElbowSegment, Trajectory, q1_extent
+
 if TYPE_CHECKING:
     from solver.certificate import Certificate
     from solver.model import System
     from solver.problem import Limits
-    from solver.segments import Trajectory
 
 __all__ = [
     "DENSE_SAMPLES",
@@ -119,6 +120,20 @@ class LimitMargins:
         return "; ".join(out)
 
 
+def _q1_range(trajectory: Trajectory, samples: int) -> tuple[float, float]:
+    """min and max of q1 over the motion: exact for the steps with a closed form (elbow held, θ1 held:
+    :func:`~solver.segments.q1_extent`), the others at ``samples`` instants each, ends included."""
+    lo, hi = math.inf, -math.inf
+    for seg in trajectory.segments:
+        if isinstance(seg, LockedElbowSegment | ElbowSegment):
+            a, b = q1_extent(seg)
+        else:
+            q = seg.evaluate(np.linspace(0.0, seg.duration, samples)).q1
+            a, b = float(np.min(q)), float(np.max(q))
+        lo, hi = min(lo, a), max(hi, b)
+    return lo, hi
+
+
 def _range_margin(values_lo: float, values_hi: float, rng: tuple[float, float]) -> float:
     return min(values_lo - rng[0], rng[1] - values_hi)
 
@@ -134,13 +149,12 @@ def limit_margins(
 
     The q2 and keep-out margins are exact: they follow from the certificate's range of x (q2 is
     monotonic in x on one branch, and the end effector's distance is √(L1² + L2² + 2 L1 L2 x)). The q1
-    margin is measured at ``samples`` instants, ends included.
+    margin is exact on the steps with a closed form and measured at ``samples`` instants of each other
+    step, ends included.
     """
     q1 = None
     if limits.q1 is not None:
-        t = np.linspace(0.0, trajectory.duration, samples)
-        m = trajectory.evaluate(t)
-        q1 = _range_margin(float(np.min(m.q1)), float(np.max(m.q1)), limits.q1)
+        q1 = _range_margin(*_q1_range(trajectory, samples), limits.q1)
     x_part = x_range_margins(system, limits, certificate.x_min, certificate.x_max)
     return LimitMargins(q1, x_part.q2, x_part.keep_out)
 
