@@ -144,18 +144,20 @@ class SingleStepProblem:
         b = np.asarray(self.path(0.0, 1.0).x(omega)[0], dtype=float) - base
         return a, b, base
 
-    def tangency_b4s(self, theta0_final: float) -> list[float]:
-        """The b4 at which x touches an end of the band (±1 without ranges) with zero slope inside the
-        segment, sorted (see :meth:`exact_b4_interval`): the only values where the certificate can
-        switch. An end of the segment where x sits on an end of the band strictly inside (−1, 1)
-        switches where its slope vanishes, which is the same formula at that end (docs/method.md
-        fact 8)."""
+    def tangency_b4s(self, theta0_final: float, band: XBand | None = None) -> list[float]:
+        """The b4 at which x touches an end of the band (``band``, else the problem's; ±1 without
+        ranges) with zero slope inside the segment, sorted (see :meth:`exact_b4_interval`): the only
+        values where the certificate can switch. An end of the segment where x sits on an end of the
+        band strictly inside (−1, 1) switches where its slope vanishes, which is the same formula at
+        that end (docs/method.md fact 8)."""
+        band = self.band if band is None else band
         p0 = self.path(0.0, theta0_final).x_polynomial()
         a = self.path(1.0, theta0_final).x_polynomial() - p0
         da, dc = np.polyder(a), np.polyder(p0)
         span_lo, span_hi = min(0.0, self.h), max(0.0, self.h)
+        tiny = 1e-9 * max(1.0, abs(self.h))
         out: list[float] = []
-        for side in (self.band.hi, self.band.lo):
+        for side in (band.hi, band.lo):
             if abs(side) < 1.0:
                 for w in (0.0, self.h):  # x(w) is cos q2 there whatever b4 (fact 1)
                     slope = float(np.polyval(da, w))
@@ -163,19 +165,30 @@ class SingleStepProblem:
                         out.append(-float(np.polyval(dc, w)) / slope)
             shifted = p0.copy()
             shifted[-1] -= side
-            poly: FloatArray = np.polysub(np.polymul(a, dc), np.polymul(da, shifted))
-            for root in np.roots(np.trim_zeros(poly, "f")) if np.any(poly) else []:
-                if abs(root.imag) > 1e-9 * max(1.0, abs(self.h)):
-                    continue
-                w = float(root.real)
-                slope = float(np.polyval(da, w))
-                if span_lo < w < span_hi and slope != 0.0:
-                    out.append(-float(np.polyval(dc, w)) / slope)
+            # A C' − A' (C − x_e), degree <= 5 (A, C cubics), highest power first
+            poly = np.convolve(a, dc) - np.convolve(da, shifted)
+            nonzero = np.flatnonzero(poly)
+            if nonzero.size == 0 or nonzero[0] == poly.size - 1:
+                continue
+            roots = np.roots(poly[nonzero[0] :])
+            real = roots.real[(np.abs(roots.imag) <= tiny) & (roots.real > span_lo) & (roots.real < span_hi)]
+            slopes = np.polyval(da, real)
+            keep = slopes != 0.0
+            out += (-np.polyval(dc, real[keep]) / slopes[keep]).tolist()
         return sorted(out)
 
-    def exact_b4_interval(self, theta0_final: float, inside: float | None = None) -> Interval | None:
+    def ends_on_band(self, band: XBand | None = None) -> bool:
+        """True when x = cos q2 at the start or the goal lies on an end of ``band`` (else the
+        problem's) strictly inside (−1, 1), within SIDE_TOL."""
+        band = self.band if band is None else band
+        ends = (math.cos(self.q2_in), math.cos(self.q2_fin))
+        return any(abs(side) < 1.0 and abs(x - side) <= SIDE_TOL for side in (band.lo, band.hi) for x in ends)
+
+    def exact_b4_interval(
+        self, theta0_final: float, inside: float | None = None, band: XBand | None = None
+    ) -> Interval | None:
         """The exact interval of b4 whose steps to ``theta0_final`` keep |x| < 1 and x in the band
-        (around ``inside`` if given), or None if there is none.
+        (``band``, else the problem's; around ``inside`` if given), or None if there is none.
 
         x(ω) = A(ω) b4 + C(ω) with cubics A, C. Moving b4 away from a feasible value, x first leaves the
         band [x_lo, x_hi] ([−1, 1] without ranges) where it touches an end of it at an interior ω with
@@ -184,14 +197,28 @@ class SingleStepProblem:
         fact 1) lies between such values; the midpoints between consecutive ones are tried with the exact
         certificate, and the feasible pieces next to each other joined (a candidate may fall inside the
         interval: an end of the segment on an end of the band makes ω = 0 or h a double root).
+
+        With ``inside`` feasible and no end of the segment on an end of the band, no candidate lies
+        inside the interval (max x − x_hi and x_lo − min x are convex in b4 and negative at ``inside``:
+        a tangency inside would make one of them zero there), so the interval runs between the
+        nearest candidates on either side of ``inside``, with no further certificate.
         """
-        cands = sorted(set(self.tangency_b4s(theta0_final)))
-        if inside is not None and not self.certificate(inside, theta0_final).satisfied:
+        band = self.band if band is None else band
+        cands = sorted(set(self.tangency_b4s(theta0_final, band)))
+
+        def feasible(b4: float) -> bool:
+            if band is self.band:
+                return self.certificate(b4, theta0_final).satisfied
+            return certify(self.path(b4, theta0_final), band).satisfied
+
+        if inside is not None and not feasible(inside):
             return None
+        if inside is not None and not self.ends_on_band(band):
+            lo = max((c for c in cands if c < inside), default=-math.inf)
+            hi = min((c for c in cands if c > inside), default=math.inf)
+            return Interval(lo, hi)
         # piece j lies between cands[j] and cands[j + 1]; piece −1 and the last are unbounded
-        ok = [
-            self.certificate(0.5 * (lo + hi), theta0_final).satisfied for lo, hi in itertools.pairwise(cands)
-        ]
+        ok = [feasible(0.5 * (lo + hi)) for lo, hi in itertools.pairwise(cands)]
         if inside is None:
             if not any(ok):
                 return None
