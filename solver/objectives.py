@@ -69,6 +69,10 @@ def split_durations(weights: Sequence[float], total: float) -> list[float]:
     return [total * r / s for r in roots]
 
 
+def _squares(values: Sequence[Any]) -> tuple[Any, Any]:
+    return values[0] * values[0], values[1] * values[1]
+
+
 class Criterion:
     """One objective. ``epigraph``: minimised through P (peak-type); otherwise by an integral."""
 
@@ -79,17 +83,34 @@ class Criterion:
         self, tau: Sequence[Any], rate: Sequence[Any], refs: NlpRefs, rate_limits: bool
     ) -> list[Any]:
         """The squared ratios P must bound at each node (empty for a non-epigraph objective)."""
-        return [(tau[0] / refs.torque_ref[0]) ** 2, (tau[1] / refs.torque_ref[1]) ** 2]
+        return self.squared_peak_terms(_squares(tau), _squares(rate), refs, rate_limits)
 
     def limit_terms(
         self, tau: Sequence[Any], rate: Sequence[Any], refs: NlpRefs, torque_limits: bool, rate_limits: bool
     ) -> list[Any]:
         """Constraints (<= 0) for the limits at each node."""
+        return self.squared_limit_terms(_squares(tau), _squares(rate), refs, torque_limits, rate_limits)
+
+    def squared_peak_terms(
+        self, tau_sq: Sequence[Any], rate_sq: Sequence[Any], refs: NlpRefs, rate_limits: bool
+    ) -> list[Any]:
+        """:meth:`peak_terms` from the squares τj², q̇j² (which may be estimates of their peaks)."""
+        return [tau_sq[0] / refs.torque_ref[0] ** 2, tau_sq[1] / refs.torque_ref[1] ** 2]
+
+    def squared_limit_terms(
+        self,
+        tau_sq: Sequence[Any],
+        rate_sq: Sequence[Any],
+        refs: NlpRefs,
+        torque_limits: bool,
+        rate_limits: bool,
+    ) -> list[Any]:
+        """:meth:`limit_terms` from the squares τj², q̇j²."""
         g: list[Any] = []
         if torque_limits:
-            g += [(tau[0] / refs.torque_limit[0]) ** 2 - 1.0, (tau[1] / refs.torque_limit[1]) ** 2 - 1.0]
+            g += [tau_sq[0] / refs.torque_limit[0] ** 2 - 1.0, tau_sq[1] / refs.torque_limit[1] ** 2 - 1.0]
         if rate_limits:
-            g += [(rate[0] / refs.rate_limit[0]) ** 2 - 1.0, (rate[1] / refs.rate_limit[1]) ** 2 - 1.0]
+            g += [rate_sq[0] / refs.rate_limit[0] ** 2 - 1.0, rate_sq[1] / refs.rate_limit[1] ** 2 - 1.0]
         return g
 
     def integral_objective(self, integral: Callable[[], Any]) -> Any:
@@ -127,8 +148,8 @@ class _MinTorqueSquared(Criterion):
     objective = Objective.MIN_TORQUE_SQUARED
     epigraph = False
 
-    def peak_terms(
-        self, tau: Sequence[Any], rate: Sequence[Any], refs: NlpRefs, rate_limits: bool
+    def squared_peak_terms(
+        self, tau_sq: Sequence[Any], rate_sq: Sequence[Any], refs: NlpRefs, rate_limits: bool
     ) -> list[Any]:
         return []
 
@@ -154,16 +175,24 @@ class _MinTorqueSquared(Criterion):
 class _MinTime(Criterion):
     objective = Objective.MIN_TIME
 
-    def peak_terms(
-        self, tau: Sequence[Any], rate: Sequence[Any], refs: NlpRefs, rate_limits: bool
+    def squared_peak_terms(
+        self, tau_sq: Sequence[Any], rate_sq: Sequence[Any], refs: NlpRefs, rate_limits: bool
     ) -> list[Any]:
-        terms = [(tau[0] / refs.torque_limit[0]) ** 2, (tau[1] / refs.torque_limit[1]) ** 2]
+        terms = [tau_sq[0] / refs.torque_limit[0] ** 2, tau_sq[1] / refs.torque_limit[1] ** 2]
         if rate_limits:
-            terms += [(rate[0] / refs.rate_limit[0]) ** 4, (rate[1] / refs.rate_limit[1]) ** 4]
+            terms += [
+                (rate_sq[0] / refs.rate_limit[0] ** 2) ** 2,
+                (rate_sq[1] / refs.rate_limit[1] ** 2) ** 2,
+            ]
         return terms
 
-    def limit_terms(
-        self, tau: Sequence[Any], rate: Sequence[Any], refs: NlpRefs, torque_limits: bool, rate_limits: bool
+    def squared_limit_terms(
+        self,
+        tau_sq: Sequence[Any],
+        rate_sq: Sequence[Any],
+        refs: NlpRefs,
+        torque_limits: bool,
+        rate_limits: bool,
     ) -> list[Any]:
         return []  # the limits are the epigraph's
 
