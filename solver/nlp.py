@@ -45,6 +45,7 @@ __all__ = [
     "expired",
     "ipopt_options",
     "plan_status",
+    "slot_options",
     "solve_stages",
     "solver_builds",
 ]
@@ -83,6 +84,16 @@ COARSE_TOL = 1e-3
 def coarse_options(options: Mapping[str, Any]) -> dict[str, Any]:
     """``options`` (:func:`ipopt_options`) with the tolerances of a peak-locating stage."""
     return {**options, "ipopt.tol": COARSE_TOL, "ipopt.acceptable_tol": 10.0 * COARSE_TOL}
+
+
+#: The constraint violation IPOPT may leave in the active-set NLPs (:mod:`solver.step_slots`): its
+#: default, 1e-4, is larger than the slots' tolerance on a peak.
+SLOT_VIOL_TOL = 1e-9
+
+
+def slot_options(options: Mapping[str, Any]) -> dict[str, Any]:
+    """``options`` (:func:`ipopt_options`) for the active-set NLPs: constraints met to SLOT_VIOL_TOL."""
+    return {**options, "ipopt.constr_viol_tol": SLOT_VIOL_TOL}
 
 
 def balanced_duration(duration: float, epigraph: float) -> float:

@@ -13,11 +13,12 @@ import math
 from typing import Any
 
 import casadi as ca
+import numpy as np
 
 from solver.certificate import Certificate
 from solver.joint_limits import limit_margins
 from solver.nlp import LIMIT_SAFETY, Params
-from solver.problem import Limits
+from solver.problem import Limits, Objective
 from solver.segments import Segment, Trajectory
 from solver.single_step import SingleStepProblem
 from solver.transform import theta0_of_u
@@ -26,7 +27,9 @@ __all__ = [
     "EDGE_TOL",
     "edge_flags",
     "edge_rows",
+    "epigraph_start",
     "pack_step",
+    "peak_grid",
     "q1_window",
     "ranges_broken",
     "shoulder_angle",
@@ -35,15 +38,23 @@ __all__ = [
 ]
 
 
-def step_params(nodes: int) -> Params:
+def step_params(nodes: int, own_slots: int = 0, x_nodes: int = 0) -> Params:
     """The parameters of a single-step NLP (every family): the system's α0..α3, the step's boundary
     values, the scale of the free coefficients, the duration the NLP sees, the window [x_lo, x_hi] of
     x = cos q2 (:func:`x_window`), the torque reference and limits, the rate limits, the shoulder range
     [q1_lo, q1_hi] and the end flags of :func:`edge_flags` (used only by NLPs built with ranges) and
-    ``nodes`` normalised instants τ."""
+    ``nodes`` normalised instants τ; ``own_slots``: and a flag for each of the first ``own_slots``
+    instants, 1.0 where its curve's row there is a peak estimate (:mod:`solver.slot_rows`);
+    ``x_nodes``: and that many normalised ω for the rows of x, with a flag each for its maxima, then
+    for its minima."""
     sizes = {"alpha": 4, "w_in": 1, "h": 1, "u_in": 1, "v_in": 1, "v_fin": 1, "u_fin_rest": 1, "sigma": 1,
              "coef_scale": 1, "duration": 1, "x_lo": 1, "x_hi": 1, "torque_ref": 2, "torque_limit": 2,
              "rate_limit": 2, "q1_range": 2, "edges": 8, "taus": nodes}  # fmt: skip
+    if own_slots:
+        sizes["slot_own"] = own_slots
+    if x_nodes:
+        sizes["xis"] = x_nodes
+        sizes["x_own"] = 2 * x_nodes
     return Params("p", sizes)
 
 
@@ -150,14 +161,21 @@ def pack_step(
     """The :func:`step_params` vector of ``problem``: ``window`` is (x_lo, x_hi) (:func:`x_window`),
     ``q1_range`` the shoulder window (:func:`q1_window`), ``edges`` :func:`edge_flags`; limits are
     enforced ``LIMIT_SAFETY`` inside (``torque_ref`` is the torque limit when there is one, so that the
-    dense check after the solve passes)."""
+    dense check after the solve passes). Slot flags are 0.0, x slots evenly spaced."""
     k, safe = problem.k, 1.0 - LIMIT_SAFETY
+    weights: dict[str, Any] = {}
+    if "slot_own" in params.sizes:
+        weights["slot_own"] = [0.0] * params.sizes["slot_own"]
+    if "xis" in params.sizes:
+        n = params.sizes["xis"]
+        weights.update(xis=[(i + 1.0) / (n + 1.0) for i in range(n)], x_own=[0.0] * (2 * n))
     return params.pack(
         alpha=(k.alpha0, k.alpha1, k.alpha2, k.alpha3), w_in=problem.start.theta1, h=problem.h,
         u_in=problem.u_in, v_in=problem.v_in, v_fin=problem.v_fin, u_fin_rest=problem.u_fin_rest,
         sigma=float(problem.sigma), coef_scale=coef_scale, duration=duration, x_lo=window[0],
         x_hi=window[1], torque_ref=torque_ref, torque_limit=(torque_ref[0] * safe, torque_ref[1] * safe),
         rate_limit=(rate_limit[0] * safe, rate_limit[1] * safe), q1_range=q1_range, edges=edges, taus=taus,
+        **weights,
     )  # fmt: skip
 
 
@@ -171,3 +189,55 @@ def ranges_broken(
         return ""
     margins = limit_margins(problem.system, limits, Trajectory((segment,)), certificate)
     return margins.broken(limits)
+
+
+def peak_grid(
+    segment: Segment, n: int, tref: tuple[float, float], rlim: tuple[float, float], rate_limits: bool
+) -> np.ndarray[Any, np.dtype[np.float64]]:
+    """n instants τ in [0, 1] for the second pass of a peak objective: a uniform grid on 2/3 of them,
+    the rest on the largest local maxima of |τ_j|/ref_j (and of (q̇_j/q̇max_j)² when rates are
+    limited, the same units as the epigraph) of ``segment`` on a 1001-point grid, three per peak.
+    A segment that is not finite everywhere (an unverified candidate) gets the uniform grid."""
+    t = np.linspace(0.0, 1.0, 1001)
+    with np.errstate(divide="ignore", invalid="ignore"):  # an unverified step may touch |x| = 1
+        m = segment.evaluate(t * segment.duration)
+    curves = [np.abs(m.tau1) / tref[0], np.abs(m.tau2) / tref[1]]
+    if rate_limits:
+        curves += [(m.d_q1 / rlim[0]) ** 2, (m.d_q2 / rlim[1]) ** 2]
+    peaks: list[tuple[float, float]] = []
+    for c in curves:
+        if not np.all(np.isfinite(c)):
+            return np.linspace(0.0, 1.0, n)
+        idx = np.flatnonzero((c[1:-1] >= c[:-2]) & (c[1:-1] >= c[2:])) + 1
+        peaks += [(float(c[i]), float(t[i])) for i in idx]
+    peaks.sort(reverse=True)
+    n_uniform = max(3, (2 * n) // 3)
+    slots = n - n_uniform
+    delta = 0.5 / (n_uniform - 1)
+    extra: list[float] = []
+    for _, tp in peaks[: max(1, slots // 3)]:
+        extra += [tp - delta, tp, tp + delta]
+    while len(extra) < slots:
+        extra.append(peaks[0][1] if peaks else 0.5)
+    grid = np.concatenate((np.linspace(0.0, 1.0, n_uniform), np.clip(extra[:slots], 0.0, 1.0)))
+    return np.asarray(grid, dtype=float)
+
+
+def epigraph_start(
+    objective: Objective,
+    tau: np.ndarray[Any, np.dtype[np.float64]],
+    rate: np.ndarray[Any, np.dtype[np.float64]],
+    tref: tuple[float, float],
+    rlim: tuple[float, float],
+    rate_limits: bool,
+) -> float:
+    """A feasible starting value of the epigraph variable P (of the single-step NLPs), computed in numpy
+    floats (no overflow: an absurd ratio gives a huge but finite start)."""
+    n = tau.shape[0] // 2
+    with np.errstate(over="ignore"):
+        terms = [np.max(np.abs(tau[:n])) / tref[0], np.max(np.abs(tau[n:])) / tref[1]]
+        peak = np.max(np.square(terms))
+        if objective is Objective.MIN_TIME and rate_limits:
+            rates = [np.max(np.abs(rate[:n])) / rlim[0], np.max(np.abs(rate[n:])) / rlim[1]]
+            peak = max(peak, np.max(np.power(rates, 4)))
+    return float(min(peak * 1.01 + 1e-9, 1e300))

@@ -9,6 +9,7 @@ exact certificate is run; a solution that fails it is not a success.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,6 +19,7 @@ import numpy as np
 from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.dynamics import arm_loads, elbow_rates
+from solver.joint_limits import XBand
 from solver.model import Coefficients
 from solver.nlp import (
     Nlp,
@@ -28,13 +30,16 @@ from solver.nlp import (
     coarse_options,
     expired,
     plan_status,
+    slot_options,
     solve_stages,
 )
 from solver.nlp import solver_builds as _solver_builds
 from solver.nlp_step import (
     edge_flags,
     edge_rows,
+    epigraph_start,
     pack_step,
+    peak_grid,
     q1_window,
     ranges_broken,
     shoulder_angle,
@@ -45,13 +50,19 @@ from solver.objectives import NlpRefs, criterion
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
-from solver.segments import QuarticSegment, Segment, Trajectory
+from solver.segments import QuarticSegment, Trajectory
 from solver.single_step import SingleStepProblem
+from solver.slot_rows import PER_CURVE, X_SLOTS, curve_count, peak_squares, slot_count, x_extremes
 from solver.step_rescue import into_exact_interval, range_miss, scalar_search
+from solver.step_slots import SCAN, SlotCurves, XSlots, solve_slots
 
 FloatArray = np.ndarray[Any, np.dtype[np.float64]]
 
-__all__ = ["OptimiseOutcome", "optimise_single_step", "peak_grid", "solver_builds"]
+__all__ = ["QUADRATURE_TOL", "OptimiseOutcome", "optimise_single_step", "peak_grid", "solver_builds"]
+
+
+#: The exact path's ∫τ² (Gauss–Legendre) must agree with the core's dense one this closely (relative).
+QUADRATURE_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -77,6 +88,11 @@ class _Structure:
     time_grid: int
     q1_range: bool = False  # rows q1_lo <= θ1 − θ0 <= q1_hi on the time grid
     ranges: bool = False  # joint ranges or a keep-out disc: the end rows of solver.nlp_step.edge_rows
+    # θ0_fin fixed (solver.step_slots): b4 boxed in its exact interval, no x rows, the torque rows at
+    # ``time_grid`` slots, ∫τ² on ``quadrature`` uniform nodes of its own
+    exact: bool = False
+    quadrature: int = 0
+    x_slots: int = 0  # exact with θ0_fin free: rows for x at these ω slots (solver.step_slots)
 
 
 class _Nlp:
@@ -85,15 +101,22 @@ class _Nlp:
     def __init__(self, key: _Structure, settings: SolverSettings) -> None:
         self.key = key
         z = ca.SX.sym("z", 3)  # (b4 / b4_scale, θ0_fin, epigraph value P)
-        self.params = params = step_params(key.time_grid)
+        own_slots = curve_count(key.rate_limits) * PER_CURVE if key.exact else 0
+        self.params = params = step_params(key.time_grid, own_slots=own_slots, x_nodes=key.x_slots)
         p = params.sym
-        torques, rates, xs, cost_sq, q1, slopes = _profiles(z, params, key.grid)
+        torques, rates, xs, cost_sq, q1, slopes, squares = _profiles(
+            z, params, key.grid, key.quadrature, estimated=key.exact, rates=key.rate_limits
+        )
+        if key.x_slots:
+            x_top, x_bottom = _x_rows(z, params)
         tau1, tau2 = torques
         rate1, rate2 = rates
         tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
         tlim1, tlim2 = params["torque_limit"][0], params["torque_limit"][1]
         rlim1, rlim2 = params["rate_limit"][0], params["rate_limit"][1]
-        g: list[Any] = [xs - params["x_hi"], params["x_lo"] - xs]  # <= 0
+        g: list[Any] = [] if key.exact else [xs - params["x_hi"], params["x_lo"] - xs]  # <= 0
+        if key.x_slots:
+            g += [x_top - params["x_hi"], params["x_lo"] - x_bottom]
         if key.q1_range:
             g += [params["q1_range"][0] - q1, q1 - params["q1_range"][1]]
         if key.ranges:
@@ -102,21 +125,37 @@ class _Nlp:
         crit = criterion(key.objective)
         refs = NlpRefs((tref1, tref2), (tlim1, tlim2), (rlim1, rlim2))
         obj: Any = z[2] if crit.epigraph else crit.integral_objective(lambda: cost_sq)
-        g += [t - z[2] for t in crit.peak_terms(torques, rates, refs, key.rate_limits)]
-        g += crit.limit_terms(torques, rates, refs, key.torque_limits, key.rate_limits)
+        peaks = crit.peak_terms(torques, rates, refs, key.rate_limits)
+        limit_rows = crit.limit_terms(torques, rates, refs, key.torque_limits, key.rate_limits)
+        self.rows: ca.Function | None = None
+        if squares is not None:  # the slots' rows (solver.slot_rows)
+            tau_sq, rate_sq = (squares[0], squares[1]), (squares[2], squares[3])
+            peaks = crit.squared_peak_terms(tau_sq, rate_sq, refs, key.rate_limits)
+            limit_rows = crit.squared_limit_terms(tau_sq, rate_sq, refs, key.torque_limits, key.rate_limits)
+            self.rows = ca.Function("rows", [z, p], [ca.horzcat(*squares).T])
+        g += [t - z[2] for t in peaks] + limit_rows
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
         # a solve takes ~10 iterations of ~0.1 ms: the deadline is looked at every 4th
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
-        self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, settings.ipopt_options(), check_every=4)
+        options = slot_options(settings.ipopt_options()) if key.exact else settings.ipopt_options()
+        self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, options, check_every=4)
         # the uniform-node stage of a peak objective only locates the peaks (solve_stages); the
         # integral objective has no such stage
         self.coarse: Nlp | None = None
-        if key.objective is not Objective.MIN_TORQUE_SQUARED:
+        if key.objective is not Objective.MIN_TORQUE_SQUARED and not key.exact:
             self.coarse = Nlp(f"ffplan_{key.objective.value}_coarse", nlp,
                               coarse_options(settings.ipopt_options()), check_every=4)  # fmt: skip
         self.lock = self.nlp.lock
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
+        #: exact: the objective (the largest peak term for an epigraph) and the largest limit term at
+        #: the slots, at SCAN points z at once (solver.step_slots)
+        self.scan: ca.Function | None = None
+        if key.exact:
+            s_obj = ca.mmax(ca.vertcat(*peaks)) if crit.epigraph else obj
+            s_viol = ca.mmax(ca.vertcat(*limit_rows)) if limit_rows else ca.SX(-1.0)
+            merit = ca.Function("merit", [z, p], [s_obj, s_viol])
+            self.scan = merit.map("scan", "serial", SCAN, [1], [])
 
 
 def _symbolic_k(params: Params) -> Coefficients:
@@ -125,9 +164,13 @@ def _symbolic_k(params: Params) -> Coefficients:
     return Coefficients(alpha[0], alpha[1], alpha[2], alpha[3], 0.0, 0.0, 0.0, 0.0, 0.0)
 
 
-def _profiles(z: Any, params: Params, grid: int) -> tuple[Any, Any, Any, Any, Any, tuple[Any, Any]]:
-    """Symbolic torques and joint rates on the time grid, x on the constraint grid, ∫(τ1² + τ2²) dt,
-    the shoulder angle q1 on the time grid and dx/dw at both ends."""
+def _profiles(
+    z: Any, params: Params, grid: int, quadrature: int = 0, estimated: bool = False, rates: bool = False
+) -> tuple[Any, Any, Any, Any, Any, tuple[Any, Any], list[Any] | None]:
+    """Symbolic torques and joint rates on the time grid, x on the constraint grid, ∫(τ1² + τ2²) dt
+    (Simpson on the time grid, or on ``quadrature`` Gauss–Legendre nodes of its own when > 0), the shoulder
+    angle q1 on the time grid, dx/dw at both ends and, when ``estimated``, the squares of τ1, τ2, q̇1,
+    q̇2 estimated at their peaks near the slots ``taus`` (:func:`solver.step_slots.peak_squares`)."""
     k = _symbolic_k(params)
     w_in, h, u_in, v_in, v_fin = (params[n] for n in ("w_in", "h", "u_in", "v_in", "v_fin"))
     u_fin_rest, sigma, b4_scale, duration = (
@@ -136,20 +179,42 @@ def _profiles(z: Any, params: Params, grid: int) -> tuple[Any, Any, Any, Any, An
     b4 = z[0] * b4_scale
     u_fin = k.alpha0 * z[1] + u_fin_rest
     path = QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, b4)
-    time_grid = params.sizes["taus"]
-    s, ds, dds = quintic(params["taus"])
-    omega = h * s
-    d_omega = h * ds / duration
-    dd_omega = h * dds / duration**2
-    x, dx, ddx = path.x(omega)
-    s2 = sigma * ca.sqrt(ca.fmax(1.0 - x * x, 1e-12))
-    d_q2, dd_q2 = elbow_rates(x, dx, ddx, s2, d_omega, dd_omega)
-    _, tau1, tau2, d_q1 = arm_loads(k, x, s2, d_omega, dd_omega, d_q2, dd_q2)
-    cost_sq = duration * ca.dot(ca.DM(_simpson(time_grid)), tau1 * tau1 + tau2 * tau2)
+
+    def at(taus: Any) -> tuple[Any, Any, Any, Any, Any, Any, Any]:
+        s, ds, dds = quintic(taus)
+        omega = h * s
+        d_omega = h * ds / duration
+        dd_omega = h * dds / duration**2
+        x, dx, ddx = path.x(omega)
+        s2 = sigma * ca.sqrt(ca.fmax(1.0 - x * x, 1e-12))
+        d_q2, dd_q2 = elbow_rates(x, dx, ddx, s2, d_omega, dd_omega)
+        _, tau1, tau2, d_q1 = arm_loads(k, x, s2, d_omega, dd_omega, d_q2, dd_q2)
+        return omega, x, s2, tau1, tau2, d_q1, d_q2
+
+    omega, x, s2, tau1, tau2, d_q1, d_q2 = at(params["taus"])
+    if quadrature:
+        nodes, weights = np.polynomial.legendre.leggauss(quadrature)
+        _, _, _, q_tau1, q_tau2, _, _ = at(ca.DM(0.5 * (nodes + 1.0)))
+        cost_sq = duration * ca.dot(ca.DM(0.5 * weights), q_tau1 * q_tau1 + q_tau2 * q_tau2)
+    else:
+        cost_sq = duration * ca.dot(ca.DM(_simpson(params.sizes["taus"])), tau1 * tau1 + tau2 * tau2)
     uniform = h * ca.DM(np.arange(1, grid + 1) / (grid + 1))
     xs = ca.vertcat(path.x(uniform)[0], x[1:-1])
     q1 = shoulder_angle(k, w_in + omega, path.u(omega), x, s2)
-    return (tau1, tau2), (d_q1, d_q2), xs, cost_sq, q1, (path.x(0.0)[1], path.x(h)[1])
+    peaks = None
+    if estimated:
+        peaks = peak_squares(lambda t: at(t)[3:], params["taus"], params["slot_own"], rates)
+    return (tau1, tau2), (d_q1, d_q2), xs, cost_sq, q1, (path.x(0.0)[1], path.x(h)[1]), peaks
+
+
+def _x_rows(z: Any, params: Params) -> tuple[Any, Any]:
+    """x = cos q2 estimated at its maxima and minima near the slots ``xis`` (normalised ω;
+    :func:`solver.step_slots.x_extremes`)."""
+    k = _symbolic_k(params)
+    w_in, h, u_in, v_in, v_fin = (params[n] for n in ("w_in", "h", "u_in", "v_in", "v_fin"))
+    u_fin = k.alpha0 * z[1] + params["u_fin_rest"]
+    path = QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, z[0] * params["coef_scale"])
+    return x_extremes(lambda xi: path.x(h * xi)[0], params["xis"], params["x_own"])
 
 
 def _simpson(n: int) -> np.ndarray[Any, np.dtype[np.float64]]:
@@ -183,6 +248,7 @@ def optimise_single_step(
     duration: float,
     fixed_b4: float | None,
     settings: SolverSettings,
+    b4_range: Interval | None = None,
 ) -> OptimiseOutcome:
     """Choose (b4, θ0_fin) for ``objective``; θ0_fin is fixed at the goal's unless ``window`` frees it
     (within ``theta_range``, the LP's reachable range), and b4 is fixed when ``fixed_b4`` is given.
@@ -190,15 +256,37 @@ def optimise_single_step(
     Peak objectives are solved twice: on a uniform time grid, then with part of the grid moved onto
     the local maxima of the first solution's torques (found on the core's dense grid), warm-started;
     so the peak is measured where it is, at the cost of a few extra iterations.
+
+    With θ0_fin fixed, no q1 range and ``b4_range`` (the exact b4 interval of the problem, with its
+    band) given, b4 is boxed instead in the exact interval that keeps x ``settings.margin`` inside the
+    band, as the x rows do (no rows for x), and the torque and rate rows are imposed at a few instants
+    only, verified on the dense grid (:func:`solver.step_slots.solve_slots`).
     """
+    # the active-set NLP (solver.step_slots) unless a q1 range or a given b4: with θ0_fin fixed, b4 is
+    # boxed in the exact interval that keeps x ``margin`` inside the band; with a window, x has rows at
+    # its extremes, and the scan runs over that interval at the start's θ0_fin
+    shrunk = XBand(*x_window(problem, settings.margin))
+    box = None
+    if fixed_b4 is None and limits.q1 is None:
+        if window is None and b4_range is not None and b4_range.hi > b4_range.lo:
+            if math.isfinite(b4_range.lo) and math.isfinite(b4_range.hi):
+                inside = 0.5 * (b4_range.lo + b4_range.hi)
+                box = problem.exact_b4_interval(problem.goal.theta0, inside=inside, band=shrunk)
+        elif window is not None and math.isfinite(start_point[1]):
+            box = problem.exact_b4_interval(start_point[1], band=shrunk)
+    exact = box is not None and math.isfinite(box.lo) and math.isfinite(box.hi) and box.hi > box.lo
+    odd_grid = settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1
     key = _Structure(
         objective=Objective.MIN_PEAK_TORQUE if objective is Objective.FIXED_B4 else objective,
         torque_limits=limits.torque is not None,
         rate_limits=limits.joint_rate is not None,
         grid=settings.grid,
-        time_grid=settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1,
+        time_grid=slot_count(limits.joint_rate is not None) if exact else odd_grid,
         q1_range=limits.q1 is not None,
-        ranges=limits.has_ranges,
+        ranges=limits.has_ranges and not exact,
+        exact=exact,
+        quadrature=odd_grid if exact and objective is Objective.MIN_TORQUE_SQUARED else 0,
+        x_slots=X_SLOTS if exact and window is not None else 0,
     )
     nlp = _nlp(key, settings)
     a_aff, _, _ = problem.x_affine(problem.h * np.linspace(0.0, 1.0, 21)[1:-1])
@@ -206,10 +294,33 @@ def optimise_single_step(
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
 
-    def params(margin: float, taus: np.ndarray[Any, np.dtype[np.float64]]) -> list[float]:
-        xw, q1 = x_window(problem, margin), q1_window(problem, limits.q1, margin, goal_fixed=window is None)
-        edges = edge_flags(problem, limits.q1, goal_fixed=window is None, near=margin)
-        return pack_step(nlp.params, problem, b4_scale, t_nlp, xw, tref, rlim, taus, q1, edges)
+    packed: dict[tuple[float, float], list[float]] = {}  # by (margin, t_nlp), the instants aside
+    at = nlp.params.offsets["taus"]
+
+    def params(
+        margin: float,
+        taus: np.ndarray[Any, np.dtype[np.float64]],
+        own: Any = None,
+        x: tuple[Any, Any] | None = None,
+    ) -> list[float]:
+        base = packed.get((margin, t_nlp))
+        if base is None:
+            xw = x_window(problem, margin)
+            q1 = q1_window(problem, limits.q1, margin, goal_fixed=window is None)
+            edges = edge_flags(problem, limits.q1, goal_fixed=window is None, near=margin)
+            zeros = np.zeros(key.time_grid)
+            base = pack_step(nlp.params, problem, b4_scale, t_nlp, xw, tref, rlim, zeros, q1, edges)
+            packed[(margin, t_nlp)] = base
+        out = list(base)
+        out[at : at + key.time_grid] = np.asarray(taus, dtype=float).tolist()
+        if own is not None:
+            flags = nlp.params.offsets["slot_own"]
+            out[flags : flags + own.size] = np.asarray(own, dtype=float).tolist()
+        if x is not None:
+            for name, values in zip(("xis", "x_own"), x, strict=True):
+                flags = nlp.params.offsets[name]
+                out[flags : flags + len(values)] = np.asarray(values, dtype=float).tolist()
+        return out
 
     if window is None:
         t_lo = t_hi = problem.goal.theta0
@@ -230,7 +341,7 @@ def optimise_single_step(
     t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
     if objective is Objective.MIN_TIME or not limited:
         tau0, rate0 = nlp.profile(z0, params(settings.margin, uniform))
-        p0 = _epigraph_start(
+        p0 = epigraph_start(
             Objective.MIN_TIME, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits
         )
         t_nlp = balanced_duration(duration, p0)
@@ -238,7 +349,7 @@ def optimise_single_step(
 
     def epigraph(x0: list[float], p: list[float]) -> list[float]:
         tau0, rate0 = nlp.profile(x0, p)
-        x0[2] = _epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
+        x0[2] = epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
         return x0
 
     def b4_of(z: FloatArray) -> float:
@@ -259,24 +370,54 @@ def optimise_single_step(
             return cert.satisfied
         return not ranges_broken(problem, limits, problem.segment(b4, theta0_final, 1.0), cert)
 
-    z = solve_stages(
-        nlp.nlp, run, settings.deadline, margin=settings.margin, start=lambda _z: list(start_z),
-        params=lambda m, taus: params(m, uniform if taus is None else taus),
-        refine=refine if peak_objective else None, epigraph=epigraph, accept=certified,
-        bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0}, coarse=nlp.coarse,
-    )  # fmt: skip
+    if exact:
+        assert box is not None and nlp.rows is not None
+        scan_box = (box.lo / b4_scale, box.hi / b4_scale)
+        if window is None:
+            lbx[0], ubx[0] = scan_box
+        rows = peak_objective or limited
+
+        def path_of(z: FloatArray) -> QuarticPath:
+            return problem.path(b4_of(z), min(max(float(z[1]), t_lo), t_hi))
+
+        x_slots = XSlots(path_of, shrunk) if key.x_slots else None
+        z = solve_slots(
+            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box, scan=nlp.scan,
+            segment=lambda z: problem.segment(b4_of(z), min(max(float(z[1]), t_lo), t_hi), t_nlp),
+            rows=nlp.rows, curves=SlotCurves(tref, rlim, key.rate_limits) if rows else None,
+            x_slots=x_slots, epigraph=epigraph, bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},
+            params=lambda taus, own, x: params(settings.margin, taus, own, x),
+        )  # fmt: skip
+    else:
+        z = solve_stages(
+            nlp.nlp, run, settings.deadline, margin=settings.margin, start=lambda _z: list(start_z),
+            params=lambda m, taus: params(m, uniform if taus is None else taus),
+            refine=refine if peak_objective else None, epigraph=epigraph, accept=certified,
+            bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0}, coarse=nlp.coarse,
+        )  # fmt: skip
     b4 = b4_of(z)
     theta0_final = min(max(float(z[1]), t_lo), t_hi)  # back into the window (IPOPT relaxes bounds)
     status, detail = plan_status(run.status, limited=limited or limits.has_ranges)
     if status is PlanStatus.OK and not np.all(np.isfinite(z)):
         status, detail = PlanStatus.SOLVER_FAILED, "IPOPT returned a non-finite point"
-    # IPOPT gave up on its own (not at the request's iteration or time limit, which are answers)
+    # IPOPT gave up on its own (not at the request's iteration or time limit, which are answers), or
+    # a later round of the active-set loop did not converge (its slots on a torque spike near the end
+    # of the b4 box: the first round converged, so the limit is not the request's)
+    later_round = exact and len(run.solves) > 1 and run.stats.status == "Maximum_Iterations_Exceeded"
     gave_up = (
         status in (PlanStatus.SOLVER_FAILED, PlanStatus.LIMITS_INFEASIBLE, PlanStatus.NO_SINGLE_STEP_SOLUTION)
-        and run.stats.status not in ("Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded")
+        and (
+            run.stats.status not in ("Maximum_Iterations_Exceeded", "Maximum_CpuTime_Exceeded") or later_round
+        )
         and fixed_b4 is None
         and not expired(settings.deadline)
     )
+    if status is PlanStatus.OK and exact and objective is Objective.MIN_TORQUE_SQUARED and run.solves:
+        # the NLP's quadrature against the core's dense ∫τ² (a torque spike between the nodes, e.g.
+        # near a singular elbow, makes the NLP's optimum no optimum): the bounded search answers then
+        nlp_cost = criterion(objective).from_nlp(run.solves[-1].f, t_nlp, duration)
+        dense = Trajectory((problem.segment(b4, theta0_final, duration),)).effort()
+        gave_up = not abs(nlp_cost - dense) <= QUADRATURE_TOL * abs(dense)
     if gave_up:
         rescued = scalar_search(problem, objective, window, duration, limits, run.stats)
         if rescued is not None:
@@ -299,55 +440,3 @@ def optimise_single_step(
         step = Trajectory((problem.segment(b4, theta0_final, duration),))
         final_duration = step.shortest_duration(limits.torque, limits.joint_rate)
     return OptimiseOutcome(PlanStatus.OK, "", b4, theta0_final, final_duration, cert, run.stats)
-
-
-def peak_grid(
-    segment: Segment, n: int, tref: tuple[float, float], rlim: tuple[float, float], rate_limits: bool
-) -> np.ndarray[Any, np.dtype[np.float64]]:
-    """n instants τ in [0, 1] for the second pass of a peak objective: a uniform grid on 2/3 of them,
-    the rest on the largest local maxima of |τ_j|/ref_j (and of (q̇_j/q̇max_j)² when rates are
-    limited, the same units as the epigraph) of ``segment`` on a 1001-point grid, three per peak.
-    A segment that is not finite everywhere (an unverified candidate) gets the uniform grid."""
-    t = np.linspace(0.0, 1.0, 1001)
-    with np.errstate(divide="ignore", invalid="ignore"):  # an unverified step may touch |x| = 1
-        m = segment.evaluate(t * segment.duration)
-    curves = [np.abs(m.tau1) / tref[0], np.abs(m.tau2) / tref[1]]
-    if rate_limits:
-        curves += [(m.d_q1 / rlim[0]) ** 2, (m.d_q2 / rlim[1]) ** 2]
-    peaks: list[tuple[float, float]] = []
-    for c in curves:
-        if not np.all(np.isfinite(c)):
-            return np.linspace(0.0, 1.0, n)
-        idx = np.flatnonzero((c[1:-1] >= c[:-2]) & (c[1:-1] >= c[2:])) + 1
-        peaks += [(float(c[i]), float(t[i])) for i in idx]
-    peaks.sort(reverse=True)
-    n_uniform = max(3, (2 * n) // 3)
-    slots = n - n_uniform
-    delta = 0.5 / (n_uniform - 1)
-    extra: list[float] = []
-    for _, tp in peaks[: max(1, slots // 3)]:
-        extra += [tp - delta, tp, tp + delta]
-    while len(extra) < slots:
-        extra.append(peaks[0][1] if peaks else 0.5)
-    grid = np.concatenate((np.linspace(0.0, 1.0, n_uniform), np.clip(extra[:slots], 0.0, 1.0)))
-    return np.asarray(grid, dtype=float)
-
-
-def _epigraph_start(
-    objective: Objective,
-    tau: np.ndarray[Any, np.dtype[np.float64]],
-    rate: np.ndarray[Any, np.dtype[np.float64]],
-    tref: tuple[float, float],
-    rlim: tuple[float, float],
-    rate_limits: bool,
-) -> float:
-    """A feasible starting value of the epigraph variable P (see :class:`_Nlp`), computed in numpy
-    floats (no overflow: an absurd ratio gives a huge but finite start)."""
-    n = tau.shape[0] // 2
-    with np.errstate(over="ignore"):
-        terms = [np.max(np.abs(tau[:n])) / tref[0], np.max(np.abs(tau[n:])) / tref[1]]
-        peak = np.max(np.square(terms))
-        if objective is Objective.MIN_TIME and rate_limits:
-            rates = [np.max(np.abs(rate[:n])) / rlim[0], np.max(np.abs(rate[n:])) / rlim[1]]
-            peak = max(peak, np.max(np.power(rates, 4)))
-    return float(min(peak * 1.01 + 1e-9, 1e300))

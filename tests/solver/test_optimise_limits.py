@@ -160,12 +160,15 @@ def test_impossible_q1_range_is_refused_naming_q1_and_the_miss() -> None:
 
 
 def test_ranges_that_never_bind_leave_the_optimum() -> None:
-    # wide ranges add rows that are never active: the optimum stays where it is without them
+    # wide ranges add rows that are never active: the optimum stays where it is without them (up to
+    # the q1 rows' NLP, which measures the peak on a time grid: 2e-4 in b4, 1e-5 in the peak)
     free = _plan("A")
     wide = _plan("A", limits=Limits(q1=(r(-170.0), r(170.0)), q2=(r(1.0), r(179.0))))
     assert free.plan is not None and wide.plan is not None
     assert free.plan.b4 is not None and wide.plan.b4 is not None
-    assert abs(wide.plan.b4 - free.plan.b4) <= 1e-4 * max(1.0, abs(free.plan.b4))
+    assert abs(wide.plan.b4 - free.plan.b4) <= 2e-4 * max(1.0, abs(free.plan.b4))
+    peak, wide_peak = max(free.plan.peak_torque), max(wide.plan.peak_torque)
+    assert peak * (1.0 - 1e-9) <= wide_peak <= peak * (1.0 + 1e-5)
 
 
 REFINE_CASES = [

@@ -4,11 +4,14 @@ test (tests/solver/test_joint_limits_random.py) on small unit systems."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
 import solver
 from solver import JointConfig, Limits, Method, Objective, PlanStatus
+from solver.nlp import Nlp, Solve
 from tests.solver.checks import assert_momentum_quadrature, ok_plan
 from tests.solver.independent import make_system, reference_coefficients
 from tests.solver.limit_checks import band_of, feasible_b4s
@@ -38,12 +41,25 @@ def test_a_step_the_nlp_gives_up_on_is_planned(objective: Objective, radius: flo
     assert_momentum_quadrature(plan, ref, tol=1e-6)
 
 
-def test_the_scalar_search_is_not_worse_than_a_dense_scan() -> None:
-    """The bounded search's ∫τ² is within 1e-6 of the best of 2001 b4 over the feasible interval (found by
-    the test's brute force, 5% inside its ends)."""
+def _gives_up(self: Nlp, deadline: float | None = None, **args: Any) -> Solve:
+    """IPOPT giving up on its own at its starting point (as it did on the case above before the exact
+    b4 box, with Infeasible_Problem_Detected)."""
+    return Solve(np.asarray(args["x0"], dtype=float), np.nan, "Restoration_Failed", 3, 0.0)
+
+
+@pytest.mark.parametrize("gives_up", [False, True])
+def test_the_optimum_is_not_worse_than_a_dense_scan(gives_up: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The bounded scalar search answers (its statistics say ``bounded_scalar``) when IPOPT gives up,
+    and when IPOPT's optimum in the exact b4 box is no optimum: here the torques spike near the singular
+    elbow between the NLP's quadrature nodes, so its ∫τ² disagrees with the dense one. Its ∫τ² is within
+    1e-6 of the best of 2001 b4 over the feasible interval (found by the test's brute force, 5% inside
+    its ends)."""
     system = make_system(UNIT)
+    if gives_up:
+        monkeypatch.setattr(Nlp, "solve", _gives_up)
     result = solver.plan(START, GOAL, system=system, objective=Objective.MIN_TORQUE_SQUARED,
                          method=Method.SINGLE_STEP)  # fmt: skip
+    monkeypatch.undo()
     plan = ok_plan(result)
     assert result.solver.name == "bounded_scalar"
     best = np.inf

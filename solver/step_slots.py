@@ -1,0 +1,278 @@
+"""The active-set loop of the paper family's NLP: torque and rate rows at a few slots, verified densely.
+
+With θ0_fin fixed, b4 is boxed in its exact interval (tangency roots, docs/method.md fact 1), so the
+NLP needs no rows for x = cos q2; with θ0_fin free, x has rows at its extremes only
+(:class:`XSlots`). What remains are the rows of the torques and rates (the epigraph and the limits),
+at slots instead of a fixed time grid (:mod:`solver.slot_rows`): each curve's peak slots on its
+largest local maxima, where its rows estimate the peak, and a coarse uniform grid.
+
+The start is the best of :data:`SCAN` points of the b4 box, then of SCAN points around it, ZOOMS times
+(the NLP's own terms: on uniform slots, then at the slots of the best point so far, one vectorised
+call each), so that the slots start near the optimum's maxima. :func:`solve_slots` solves, evaluates
+the optimum on the core's dense grid and, if a curve peaks higher than its rows say, moves the peak
+slots onto the optimum's maxima and solves again from it (the active-set loop of issue 9: solve on a
+few points, verify on the dense grid, add the violated points).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from solver.certificate import certify
+from solver.joint_limits import XBand
+from solver.nlp import Nlp, Run
+from solver.polynomial import QuarticPath
+from solver.segments import PEAK_GRID, Segment
+from solver.slot_rows import PER_CURVE, PLAIN, X_SLOTS, curve_count
+
+__all__ = ["DENSE", "ROUNDS", "SCAN", "SLOT_TOL", "SlotCurves", "XSlots", "solve_slots"]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Points of the b4 box scanned for the start, at each of ZOOMS levels (each SCAN + 1 times finer).
+SCAN = 8
+ZOOMS = 3
+#: Points of the dense grid on which the maxima are found (then refined by parabolas) and the rows
+#: verified: the core's grid for peaks (solver.segments.PEAK_GRID).
+DENSE = PEAK_GRID
+#: A slot set is kept when no curve peaks higher than its rows say by more than this (relative to the
+#: largest normalised peak).
+SLOT_TOL = 1e-6
+#: Solves at most per request (the last optimum is kept if its slots still miss a peak; the planner's
+#: dense gate judges its limits and the plan reports its dense peaks).
+ROUNDS = 6
+#: An x slot set holds while the step's exact extremes of x pass its rows' window by at most this.
+X_TOL = 1e-9
+
+_DENSE_T = np.linspace(0.0, 1.0, DENSE)
+_PLAIN_T = (np.arange(PLAIN) + 0.5) / PLAIN
+_COARSE_T = np.linspace(0.0, 1.0, 2 * PER_CURVE + 3)[1:-1]
+_X_COARSE = np.linspace(0.0, 1.0, X_SLOTS + 1)[1:]
+
+#: Peak slots (curve after curve) and their flags: 1.0 where a slot is on its curve's maximum.
+Slots = tuple[FloatArray, FloatArray]
+
+
+@dataclass(frozen=True)
+class SlotCurves:
+    """Which curves carry rows, normalised: |τj|/torque_ref_j, and |q̇j|/rate_ref_j when ``rates``."""
+
+    torque_ref: tuple[float, float]
+    rate_ref: tuple[float, float]
+    rates: bool
+
+    def of(self, segment: Segment, taus: FloatArray) -> FloatArray:
+        """The normalised curves (one row each) of ``segment`` at normalised instants ``taus``."""
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            m = segment.evaluate(taus * segment.duration)
+            rows = [np.abs(m.tau1) / self.torque_ref[0], np.abs(m.tau2) / self.torque_ref[1]]
+            if self.rates:
+                rows += [np.abs(m.d_q1) / self.rate_ref[0], np.abs(m.d_q2) / self.rate_ref[1]]
+        return np.asarray(rows, dtype=float)
+
+
+@dataclass(frozen=True)
+class XSlots:
+    """The x slots of an NLP with θ0_fin free: ``path(z)`` is the step's quartic at the NLP point z,
+    ``window`` the band its rows keep x in (the margin inside the joint ranges' band)."""
+
+    path: Callable[[FloatArray], QuarticPath]
+    window: XBand
+
+    def at(self, z: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(xis, own) at z: x's interior extremes (normalised ω), owned as maxima or minima (their rows
+        are estimates there), then the coarse grid's points farthest from them (plain rows)."""
+        path = self.path(z)
+        crit = [float(w) for w in path.critical_points()][:X_SLOTS]
+        xis = [w / path.h for w in crit]
+        bends = [float(np.asarray(path.x(np.asarray([w]))[2]).ravel()[0]) for w in crit]
+        while len(xis) < X_SLOTS:
+            gaps = [min((abs(t - s) for s in xis), default=1.0) for t in _X_COARSE]
+            xis.append(float(_X_COARSE[int(np.argmax(gaps))]))
+        own = np.zeros(2 * X_SLOTS)
+        for i, bend in enumerate(bends):
+            own[i if bend < 0.0 else X_SLOTS + i] = 1.0
+        return np.asarray(xis, dtype=float), own
+
+    def missed(self, z: FloatArray) -> bool:
+        """True when the step's exact extremes of x (the certificate) leave the window by > X_TOL."""
+        cert = certify(self.path(z), self.window)
+        return not (self.window.lo - X_TOL <= cert.x_min and cert.x_max <= self.window.hi + X_TOL)
+
+
+def _refined_maxima(curves: FloatArray) -> list[tuple[FloatArray, FloatArray]]:
+    """Per curve: its interior local maxima on the dense grid, refined by the parabola through each
+    one and its neighbours (instants), with their grid values, largest first."""
+    out = []
+    step = _DENSE_T[1] - _DENSE_T[0]
+    for c in curves:
+        if not np.all(np.isfinite(c)):
+            out.append((np.zeros(0), np.zeros(0)))
+            continue
+        i = np.flatnonzero((c[1:-1] >= c[:-2]) & (c[1:-1] > c[2:])) + 1
+        lo, mid, hi = c[i - 1], c[i], c[i + 1]
+        denom = lo - 2.0 * mid + hi
+        with np.errstate(divide="ignore", invalid="ignore"):
+            shift = np.where(denom < 0.0, 0.5 * (lo - hi) / denom, 0.0)
+        order = np.argsort(-mid)
+        out.append((np.clip(_DENSE_T[i] + shift * step, 0.0, 1.0)[order], mid[order]))
+    return out
+
+
+#: A kept maximum this close (normalised time) to one of the new optimum's follows it.
+FOLLOW = 0.02
+
+#: Per curve, the maxima its peak slots hold: (instant, score), the score being the largest height
+#: relative to the curve's peak seen in any round.
+Kept = list[list[tuple[float, float]]]
+
+
+def _keep(kept: Kept, maxima: list[tuple[FloatArray, FloatArray]], n_curves: int) -> Kept:
+    """The maxima the peak slots hold after a round: each curve's kept maxima follow the nearest of
+    its new ones within FOLLOW, the new ones far from every kept one join, and the PER_CURVE with the
+    largest scores stay. A maximum that was high in an earlier round keeps its slot: the NLP may move
+    away from it, but then it is still the row that stops the NLP moving back."""
+    out: Kept = []
+    for c in range(n_curves):
+        old = list(kept[c]) if c < len(kept) else []
+        ts, vals = maxima[c] if c < len(maxima) else (np.zeros(0), np.zeros(0))
+        top = float(vals[0]) if vals.size else 1.0
+        for t, v in zip(ts.tolist(), vals.tolist(), strict=True):
+            score = v / (top or 1.0)
+            near = [j for j, (s, _) in enumerate(old) if abs(s - t) <= FOLLOW]
+            if near:
+                j = min(near, key=lambda j: abs(old[j][0] - t))
+                old[j] = (t, max(old[j][1], score))
+            else:
+                old.append((t, score))
+        out.append(sorted(old, key=lambda item: -item[1])[:PER_CURVE])
+    return out
+
+
+def _slots(kept: Kept) -> Slots:
+    """The peak slots of the kept maxima (flag 1.0), each curve's padded with the coarse grid's points
+    farthest from them (flag 0.0: plain rows)."""
+    taus: list[float] = []
+    own: list[float] = []
+    for held in kept:
+        chosen = [(t, 1.0) for t, _ in held]
+        while len(chosen) < PER_CURVE:
+            gaps = [min((abs(t - s) for s, _ in chosen), default=1.0) for t in _COARSE_T]
+            chosen.append((float(_COARSE_T[int(np.argmax(gaps))]), 0.0))
+        for t, flag in sorted(chosen):
+            taus.append(t)
+            own.append(flag)
+    return np.asarray(taus, dtype=float), np.asarray(own, dtype=float)
+
+
+def _missed(curves: SlotCurves, segment: Segment, rows: FloatArray) -> tuple[bool, list[Any]]:
+    """(missed, maxima) of ``segment``: missed when a curve peaks (on the dense grid or at its refined
+    maxima) higher than its ``rows`` (the NLP's values of the squares, curve by curve at every slot)
+    say, by SLOT_TOL of the largest peak."""
+    dense = curves.of(segment, _DENSE_T)
+    maxima = _refined_maxima(dense)
+    at = curves.of(segment, np.concatenate([t for t, _ in maxima]))
+    refs = np.asarray([*curves.torque_ref, *curves.rate_ref])[: dense.shape[0], None]
+    said = np.sqrt(np.maximum(rows[: dense.shape[0]], 0.0)) / refs
+    if not (np.all(np.isfinite(dense)) and np.all(np.isfinite(at)) and np.all(np.isfinite(said))):
+        return True, maxima
+    top = np.maximum(np.max(dense, axis=1), np.max(at, axis=1, initial=0.0))
+    excess = float(np.max((top - np.max(said, axis=1)) / (float(np.max(top)) or 1.0)))
+    return excess > SLOT_TOL, maxima
+
+
+def _scan(
+    scan: Callable[[FloatArray, list[float]], Any],
+    z: FloatArray,
+    box: tuple[float, float],
+    p_at: Callable[[FloatArray | None], list[float]],
+) -> float:
+    """The best z[0] in ``box``: of SCAN points, the least objective among those within the limits
+    (else the least violation), then of SCAN points around that one (ZOOMS levels). The first level
+    measures on uniform slots (the maxima move far across the box), the next ones at the slots of the
+    previous best (``scan(zs, p)`` gives the objectives and the largest limit terms of the points,
+    columns of ``zs``; ``p_at(z)`` the parameters with z's slots, uniform ones for None)."""
+    lo, hi = box
+    best, step = float(z[0]), 0.5 * (hi - lo)
+    mid = 0.5 * (lo + hi)
+    for zoom in range(ZOOMS):
+        zs = np.clip(np.linspace(mid - step, mid + step, SCAN + 2)[1:-1], lo, hi)
+        at = np.vstack((zs, np.full(SCAN, z[1]), np.full(SCAN, z[2])))
+        p = p_at(None if zoom == 0 else np.asarray([best, z[1], z[2]]))
+        obj, viol = (np.asarray(v, dtype=float).ravel() for v in scan(at, p))
+        ok = np.isfinite(obj) & (viol <= 0.0)
+        finite = np.isfinite(viol)
+        if np.any(ok):
+            best = float(zs[ok][np.argmin(obj[ok])])
+        elif np.any(finite):
+            best = float(zs[finite][np.argmin(viol[finite])])
+        mid, step = best, 2.0 * step / (SCAN + 1)
+    return best
+
+
+def solve_slots(
+    nlp: Nlp,
+    run: Run,
+    deadline: float | None,
+    *,
+    start: list[float],
+    box: tuple[float, float],
+    scan: Callable[[FloatArray, list[float]], Any] | None,
+    segment: Callable[[FloatArray], Segment],
+    curves: SlotCurves | None,
+    rows: Callable[[FloatArray, list[float]], Any],
+    x_slots: XSlots | None,
+    params: Callable[[FloatArray, FloatArray, tuple[FloatArray, FloatArray] | None], list[float]],
+    epigraph: Callable[[list[float], list[float]], list[float]],
+    bounds: Mapping[str, Any],
+) -> FloatArray:
+    """The active-set loop: scan the ``box`` of z[0] (b4) from ``start`` (:func:`_scan`), solve with
+    the peak slots of the scan's best point, then while the optimum's curves peak higher than its rows
+    say (or x leaves its window between its slots), move the slots onto the optimum's maxima (x's
+    extremes; :func:`_keep`) and solve again from it, at most :data:`ROUNDS` solves; without
+    ``curves`` (no torque rows: the integral objective without limits) only x is checked.
+
+    ``segment(z)`` is the step of the NLP point z at the NLP's duration, ``rows(z, p)`` the NLP's
+    values of the curves' squares at every slot (:func:`solver.slot_rows.peak_squares`),
+    ``params(taus, own, x)`` the parameter vector with the slots ``taus`` (peak slots then the plain
+    ones), the peak slots' flags ``own`` and the x slots ``x`` (xis, own) when θ0_fin is free.
+    Returns the last optimum; ``run`` has the statistics."""
+    z = np.asarray(start, dtype=float)
+    n_curves = curve_count(curves is not None and curves.rates)
+
+    def kept_at(z: FloatArray | None) -> Kept:
+        if curves is None or z is None:
+            return [[] for _ in range(n_curves)]
+        return _keep([], _refined_maxima(curves.of(segment(z), _DENSE_T)), n_curves)
+
+    def packed(slots: Slots, x: tuple[FloatArray, FloatArray] | None) -> list[float]:
+        return params(np.concatenate((slots[0], _PLAIN_T)), slots[1], x)
+
+    x_at = None if x_slots is None else x_slots.at(z)
+    if scan is not None:
+        z[0] = _scan(scan, z, box, lambda at: packed(_slots(kept_at(at)), x_at))
+    kept = kept_at(z)
+    x_at = None if x_slots is None else x_slots.at(z)
+    for _round in range(ROUNDS):
+        p = packed(_slots(kept), x_at)
+        with nlp.lock:
+            solve = run.add(nlp.solve(deadline, x0=epigraph(z.tolist(), p), p=p, **bounds))
+        z = solve.x
+        if not solve.converged:
+            break
+        x_missed = x_slots is not None and x_slots.missed(z)
+        if x_slots is not None and x_missed:
+            x_at = x_slots.at(z)
+        missed = False
+        if curves is not None:
+            missed, maxima = _missed(curves, segment(z), np.asarray(rows(z, p), dtype=float))
+            if missed:
+                kept = _keep(kept, maxima, n_curves)
+        if not (missed or x_missed):
+            break
+    return z
