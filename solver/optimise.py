@@ -51,6 +51,7 @@ __all__ = ["QUADRATURE_TOL", "OptimiseOutcome", "optimise_single_step", "peak_gr
 
 #: The exact path's ∫τ² (Gauss–Legendre) must agree with the core's dense one this closely (relative).
 QUADRATURE_TOL = 1e-6
+WINDOW_SLOTS = True
 
 
 @dataclass(frozen=True)
@@ -102,7 +103,7 @@ def optimise_single_step(
             if math.isfinite(b4_range.lo) and math.isfinite(b4_range.hi):
                 inside = 0.5 * (b4_range.lo + b4_range.hi)
                 box = problem.exact_b4_interval(problem.goal.theta0, inside=inside, band=shrunk)
-        elif window is not None and math.isfinite(start_point[1]):
+        elif window is not None and math.isfinite(start_point[1]) and WINDOW_SLOTS:
             box = problem.exact_b4_interval(start_point[1], band=shrunk)
     exact = box is not None and math.isfinite(box.lo) and math.isfinite(box.hi) and box.hi > box.lo
     odd_grid = settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1

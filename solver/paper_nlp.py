@@ -10,7 +10,7 @@ b4 boxed in its exact interval with θ0_fin fixed, x rows at its extremes with �
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import casadi as ca
@@ -18,7 +18,7 @@ import numpy as np
 
 from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
-from solver.nlp import Nlp, Params, cached, coarse_options, slot_options
+from solver.nlp import Nlp, Params, Solve, cached, coarse_options, slot_options
 from solver.nlp import solver_builds as _solver_builds
 from solver.nlp_step import edge_rows, shoulder_angle, step_params
 from solver.objectives import NlpRefs, criterion
@@ -27,7 +27,7 @@ from solver.problem import Objective, SolverSettings
 from solver.slot_rows import PER_CURVE, curve_count, peak_squares, x_extremes
 from solver.step_slots import SCAN
 
-__all__ = ["PaperNlp", "PaperStructure", "paper_nlp", "solver_builds"]
+__all__ = ["FixedTheta", "PaperNlp", "PaperStructure", "paper_nlp", "solver_builds"]
 
 
 @dataclass(frozen=True)
@@ -92,7 +92,11 @@ class PaperNlp:
         # a solve takes ~10 iterations of ~0.1 ms: the deadline is looked at every 4th
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
         options = slot_options(settings.ipopt_options()) if key.exact else settings.ipopt_options()
-        self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, options, check_every=4)
+        if key.exact and not key.x_slots:  # θ0_fin fixed: a parameter, not a variable
+            theta = {"x": ca.vertcat(z[0], z[2]), "p": ca.vertcat(p, z[1]), "f": obj, "g": gg}
+            self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=4)
+        else:
+            self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, options, check_every=4)
         # the uniform-node stage of a peak objective only locates the peaks (solve_stages); the
         # integral objective has no such stage
         self.coarse: Nlp | None = None
@@ -109,6 +113,26 @@ class PaperNlp:
             s_viol = ca.mmax(ca.vertcat(*limit_rows)) if limit_rows else ca.SX(-1.0)
             merit = ca.Function("merit", [z, p], [s_obj, s_viol])
             self.scan = merit.map("scan", "serial", SCAN, [1], [])
+
+
+class FixedTheta(Nlp):
+    """An NLP whose θ0_fin (z[1]) is a parameter: solved, like the others, with z = (b4 / b4_scale,
+    θ0_fin, P) in x0, lbx, ubx and the solution (θ0_fin from x0). IPOPT then differentiates in two
+    variables, not three (the exact Hessian is most of an iteration's cost)."""
+
+    def solve(self, deadline: float | None = None, **args: Any) -> Solve:
+        """:meth:`Nlp.solve` with z's θ0_fin moved into the parameters."""
+        x0 = np.asarray(args["x0"], dtype=float).ravel()
+        theta = float(x0[1])
+        mapped = dict(args)
+        for name in ("x0", "lbx", "ubx"):
+            if name in args:
+                v = np.broadcast_to(np.asarray(args[name], dtype=float).ravel(), (3,))
+                mapped[name] = [float(v[0]), float(v[2])]
+        mapped["p"] = [*np.asarray(args["p"], dtype=float).ravel().tolist(), theta]
+        solve = super().solve(deadline, **mapped)
+        x = np.asarray([solve.x[0], theta, solve.x[1]], dtype=float)
+        return replace(solve, x=x)
 
 
 def _symbolic_k(params: Params) -> Coefficients:

@@ -4,7 +4,8 @@ Each curve (τ1, τ2, and q̇1, q̇2 when rates carry rows) has :data:`PER_CURVE
 its largest local maxima; :data:`PLAIN` slots on a uniform grid follow. At its own peak slots a
 curve's row is the vertex of the parabola through its square at the slot and :data:`SPAN` either side,
 when it opens downwards: the peak near the slot, not the value at the slot, so that the NLP cannot
-lower its rows by moving a peak off its slot (exact for a parabola, third-order otherwise). Everywhere
+lower its rows by moving a peak off its slot (exact for a parabola, third-order otherwise; docs/method.md
+fact 10). Everywhere
 else a row is the plain value, a lower bound of the peak (an estimate far from its peak could
 overshoot it). x = cos q2 has rows of the same kind at :data:`X_SLOTS` slots of normalised ω when
 θ0_fin is free.
@@ -56,11 +57,12 @@ def slot_count(rates: bool) -> int:
 def _vertex(f_lo: Any, f: Any, f_hi: Any, own: Any, scale: Any) -> Any:
     """f at a slot, plus, where ``own``, the rise to the vertex of the parabola through
     (f_lo, f, f_hi) at −SPAN, 0, SPAN when it opens downwards: ½ a d² with a = −f'' (else 0) and
-    d = f'/a saturated smoothly at REACH (``scale``: the size of f, which keeps d finite as a → 0)."""
+    d = f'/a, saturated smoothly at REACH: d (1 + (d/REACH)⁸)^(−1/8), d itself to 2e-6 for |d| <= REACH/4
+    (``scale``: the size of f, which keeps d finite as a → 0)."""
     slope = (f_hi - f_lo) / (2.0 * SPAN)
     bend = ca.fmax(-(f_hi - 2.0 * f + f_lo) / SPAN**2, 0.0)
-    offset = slope * bend / (bend * bend + (0.1 * scale) ** 2 + 1e-300)
-    reach = REACH * ca.tanh(offset / REACH)
+    offset = slope * bend / (bend * bend + (1e-3 * scale) ** 2 + 1e-300)
+    reach = offset / (1.0 + (offset / REACH) ** 8) ** 0.125  # d itself up to about REACH / 2
     return f + own * 0.5 * bend * reach * reach
 
 

@@ -24,10 +24,11 @@ import numpy as np
 import numpy.typing as npt
 
 from solver.certificate import certify
+from solver.dynamics import arm_loads, elbow_rates
 from solver.joint_limits import XBand
 from solver.nlp import Nlp, Run
-from solver.polynomial import QuarticPath
-from solver.segments import PEAK_GRID, Segment
+from solver.polynomial import QuarticPath, quintic
+from solver.segments import PEAK_GRID, QuarticSegment, Segment
 from solver.slot_rows import PER_CURVE, PLAIN, X_SLOTS, curve_count
 
 __all__ = ["DENSE", "ROUNDS", "SCAN", "SLOT_TOL", "SlotCurves", "XSlots", "solve_slots"]
@@ -42,7 +43,10 @@ ZOOMS = 3
 DENSE = PEAK_GRID
 #: A slot set is kept when no curve peaks higher than its rows say by more than this (relative to the
 #: largest normalised peak).
-SLOT_TOL = 1e-6
+SLOT_TOL = 1e-5
+#: ... and when its rows say more than its peak by more than this (an estimate from the flank of a peak
+#: is conservative: it only biases the optimum, by about as much).
+OVER_TOL = 1e-4
 #: Solves at most per request (the last optimum is kept if its slots still miss a peak; the planner's
 #: dense gate judges its limits and the plan reports its dense peaks).
 ROUNDS = 6
@@ -50,6 +54,8 @@ ROUNDS = 6
 X_TOL = 1e-9
 
 _DENSE_T = np.linspace(0.0, 1.0, DENSE)
+#: The grid the slots are first placed on (the peak estimates cover the grid's error).
+_PLACE_T = np.linspace(0.0, 1.0, 201)
 _PLAIN_T = (np.arange(PLAIN) + 0.5) / PLAIN
 _COARSE_T = np.linspace(0.0, 1.0, 2 * PER_CURVE + 3)[1:-1]
 _X_COARSE = np.linspace(0.0, 1.0, X_SLOTS + 1)[1:]
@@ -69,11 +75,29 @@ class SlotCurves:
     def of(self, segment: Segment, taus: FloatArray) -> FloatArray:
         """The normalised curves (one row each) of ``segment`` at normalised instants ``taus``."""
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            m = segment.evaluate(taus * segment.duration)
-            rows = [np.abs(m.tau1) / self.torque_ref[0], np.abs(m.tau2) / self.torque_ref[1]]
+            tau1, tau2, d_q1, d_q2 = _loads(segment, taus)
+            rows = [np.abs(tau1) / self.torque_ref[0], np.abs(tau2) / self.torque_ref[1]]
             if self.rates:
-                rows += [np.abs(m.d_q1) / self.rate_ref[0], np.abs(m.d_q2) / self.rate_ref[1]]
+                rows += [np.abs(d_q1) / self.rate_ref[0], np.abs(d_q2) / self.rate_ref[1]]
         return np.asarray(rows, dtype=float)
+
+
+def _loads(segment: Segment, taus: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """τ1, τ2, q̇1, q̇2 of ``segment`` at normalised instants ``taus``: for the quartic step the core's
+    own formulas (:func:`~solver.dynamics.elbow_rates`, :func:`~solver.dynamics.arm_loads`, as
+    :meth:`QuarticSegment.evaluate` applies them) without the rest of the motion, else its motion."""
+    if not isinstance(segment, QuarticSegment):
+        m = segment.evaluate(taus * segment.duration)
+        return m.tau1, m.tau2, m.d_q1, m.d_q2
+    path, duration = segment.path, segment.duration
+    s, ds, dds = quintic(np.clip(taus, 0.0, 1.0))
+    omega, d_omega, dd_omega = path.h * s, path.h * ds / duration, path.h * dds / duration**2
+    x, dx, ddx = path.x(omega)
+    c2 = np.clip(x, -1.0, 1.0)
+    s2 = segment.sigma * np.sqrt(np.maximum(0.0, 1.0 - c2 * c2))
+    d_q2, dd_q2 = elbow_rates(c2, dx, ddx, s2, d_omega, dd_omega)
+    _, tau1, tau2, d_q1 = arm_loads(segment.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
+    return tau1, tau2, d_q1, d_q2
 
 
 @dataclass(frozen=True)
@@ -105,62 +129,67 @@ class XSlots:
         return not (self.window.lo - X_TOL <= cert.x_min and cert.x_max <= self.window.hi + X_TOL)
 
 
-def _refined_maxima(curves: FloatArray) -> list[tuple[FloatArray, FloatArray]]:
-    """Per curve: its interior local maxima on the dense grid, refined by the parabola through each
-    one and its neighbours (instants), with their grid values, largest first."""
+def _refined_maxima(curves: FloatArray, grid: FloatArray = _DENSE_T) -> list[tuple[FloatArray, FloatArray]]:
+    """Per curve: its interior local maxima on ``grid`` (uniform, the curves' instants), refined by the
+    parabola through each one and its neighbours (instants), with their grid values, largest first
+    (none for a curve not finite everywhere)."""
+    lo, mid, hi = curves[:, :-2], curves[:, 1:-1], curves[:, 2:]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # an unverified step: inf
+        rows, cols = np.nonzero((mid >= lo) & (mid > hi))
+        denom = (lo - 2.0 * mid + hi)[rows, cols]
+        shift = np.where(denom < 0.0, 0.5 * (lo - hi)[rows, cols] / denom, 0.0)
+    ts = np.clip(grid[cols + 1] + shift * (grid[1] - grid[0]), 0.0, 1.0)
+    values = mid[rows, cols]
+    finite = np.all(np.isfinite(curves), axis=1)
     out = []
-    step = _DENSE_T[1] - _DENSE_T[0]
-    for c in curves:
-        if not np.all(np.isfinite(c)):
-            out.append((np.zeros(0), np.zeros(0)))
-            continue
-        i = np.flatnonzero((c[1:-1] >= c[:-2]) & (c[1:-1] > c[2:])) + 1
-        lo, mid, hi = c[i - 1], c[i], c[i + 1]
-        denom = lo - 2.0 * mid + hi
-        with np.errstate(divide="ignore", invalid="ignore"):
-            shift = np.where(denom < 0.0, 0.5 * (lo - hi) / denom, 0.0)
-        order = np.argsort(-mid)
-        out.append((np.clip(_DENSE_T[i] + shift * step, 0.0, 1.0)[order], mid[order]))
+    for c in range(curves.shape[0]):
+        pick = np.flatnonzero(rows == c) if finite[c] else np.zeros(0, dtype=np.int64)
+        order = pick[np.argsort(-values[pick])]
+        out.append((ts[order], values[order]))
     return out
 
 
 #: A kept maximum this close (normalised time) to one of the new optimum's follows it.
 FOLLOW = 0.02
 
-#: Per curve, the maxima its peak slots hold: (instant, score), the score being the largest height
-#: relative to the curve's peak seen in any round.
-Kept = list[list[tuple[float, float]]]
+#: Per curve, the maxima its peak slots hold: (instant, score, current), the score being the largest
+#: height relative to the curve's peak seen in any round, current whether it is a maximum of the last
+#: iterate (its row an estimate) or one kept from an earlier round (a plain row).
+Kept = list[list[tuple[float, float, bool]]]
 
 
 def _keep(kept: Kept, maxima: list[tuple[FloatArray, FloatArray]], n_curves: int) -> Kept:
-    """The maxima the peak slots hold after a round: each curve's kept maxima follow the nearest of
-    its new ones within FOLLOW, the new ones far from every kept one join, and the PER_CURVE with the
-    largest scores stay. A maximum that was high in an earlier round keeps its slot: the NLP may move
-    away from it, but then it is still the row that stops the NLP moving back."""
+    """The maxima the peak slots hold after a round: each curve's new maxima, a kept one within FOLLOW
+    following the nearest, then the kept ones no new maximum is near, by score, PER_CURVE in all. A
+    maximum that was high in an earlier round keeps a spare slot with a plain row (an estimate there,
+    on the flank of a moved peak, could overshoot and bias the optimum): the NLP may have moved away
+    from it, and then it is the row that stops the NLP moving back."""
     out: Kept = []
     for c in range(n_curves):
         old = list(kept[c]) if c < len(kept) else []
         ts, vals = maxima[c] if c < len(maxima) else (np.zeros(0), np.zeros(0))
         top = float(vals[0]) if vals.size else 1.0
+        current: list[tuple[float, float, bool]] = []
         for t, v in zip(ts.tolist(), vals.tolist(), strict=True):
             score = v / (top or 1.0)
-            near = [j for j, (s, _) in enumerate(old) if abs(s - t) <= FOLLOW]
+            near = [j for j, item in enumerate(old) if abs(item[0] - t) <= FOLLOW]
             if near:
                 j = min(near, key=lambda j: abs(old[j][0] - t))
-                old[j] = (t, max(old[j][1], score))
-            else:
-                old.append((t, score))
-        out.append(sorted(old, key=lambda item: -item[1])[:PER_CURVE])
+                score = max(score, old.pop(j)[1])
+            current.append((t, score, True))
+        current.sort(key=lambda item: -item[1])
+        stale = sorted(((t, score, False) for t, score, _ in old), key=lambda item: -item[1])
+        out.append((current + stale)[:PER_CURVE])
     return out
 
 
 def _slots(kept: Kept) -> Slots:
-    """The peak slots of the kept maxima (flag 1.0), each curve's padded with the coarse grid's points
-    farthest from them (flag 0.0: plain rows)."""
+    """The peak slots of the kept maxima (flag 1.0 for a current maximum, 0.0 for a kept one), each
+    curve's padded with the coarse grid's points farthest from them (flag 0.0: plain rows)."""
     taus: list[float] = []
     own: list[float] = []
     for held in kept:
-        chosen = [(t, 1.0) for t, _ in held]
+        chosen = [(t, 1.0 if current else 0.0) for t, _, current in held]
         while len(chosen) < PER_CURVE:
             gaps = [min((abs(t - s) for s, _ in chosen), default=1.0) for t in _COARSE_T]
             chosen.append((float(_COARSE_T[int(np.argmax(gaps))]), 0.0))
@@ -171,9 +200,9 @@ def _slots(kept: Kept) -> Slots:
 
 
 def _missed(curves: SlotCurves, segment: Segment, rows: FloatArray) -> tuple[bool, list[Any]]:
-    """(missed, maxima) of ``segment``: missed when a curve peaks (on the dense grid or at its refined
-    maxima) higher than its ``rows`` (the NLP's values of the squares, curve by curve at every slot)
-    say, by SLOT_TOL of the largest peak."""
+    """(missed, maxima) of ``segment``: missed when a curve's peak (on the dense grid or at its refined
+    maxima) is above the largest of its ``rows`` (the NLP's values of the squares, curve by curve at
+    every slot) by more than SLOT_TOL of the largest peak, or below it by more than OVER_TOL."""
     dense = curves.of(segment, _DENSE_T)
     maxima = _refined_maxima(dense)
     at = curves.of(segment, np.concatenate([t for t, _ in maxima]))
@@ -182,8 +211,10 @@ def _missed(curves: SlotCurves, segment: Segment, rows: FloatArray) -> tuple[boo
     if not (np.all(np.isfinite(dense)) and np.all(np.isfinite(at)) and np.all(np.isfinite(said))):
         return True, maxima
     top = np.maximum(np.max(dense, axis=1), np.max(at, axis=1, initial=0.0))
-    excess = float(np.max((top - np.max(said, axis=1)) / (float(np.max(top)) or 1.0)))
-    return excess > SLOT_TOL, maxima
+    # either way: rows below a peak let the NLP hide it, rows above it (an estimate from a slot on the
+    # flank of its peak) bias the optimum; on the optimum's own maxima the estimates are exact
+    gap = (top - np.max(said, axis=1)) / (float(np.max(top)) or 1.0)
+    return bool(np.any(gap > SLOT_TOL) or np.any(gap < -OVER_TOL)), maxima
 
 
 def _scan(
@@ -248,7 +279,7 @@ def solve_slots(
     def kept_at(z: FloatArray | None) -> Kept:
         if curves is None or z is None:
             return [[] for _ in range(n_curves)]
-        return _keep([], _refined_maxima(curves.of(segment(z), _DENSE_T)), n_curves)
+        return _keep([], _refined_maxima(curves.of(segment(z), _PLACE_T), _PLACE_T), n_curves)
 
     def packed(slots: Slots, x: tuple[FloatArray, FloatArray] | None) -> list[float]:
         return params(np.concatenate((slots[0], _PLAIN_T)), slots[1], x)
