@@ -167,6 +167,8 @@ def optimise_single_step(
     z0 = [start_point[0] / b4_scale if z_fix is None else z_fix, min(max(start_point[1], t_lo), t_hi), 0.0]
     uniform = np.linspace(0.0, 1.0, key.time_grid)
     peak_objective = key.objective is not Objective.MIN_TORQUE_SQUARED
+    if exact and not peak_objective:
+        ubx[2] = 0.0
     run = Run()
     limited = limits.torque is not None or limits.joint_rate is not None
     t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
@@ -179,6 +181,9 @@ def optimise_single_step(
     start_z = list(z0)
 
     def epigraph(x0: list[float], p: list[float]) -> list[float]:
+        if exact and not peak_objective:  # P is not used: held at 0
+            x0[2] = 0.0
+            return x0
         tau0, rate0 = nlp.profile(x0, p)
         x0[2] = epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
         return x0

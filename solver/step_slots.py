@@ -186,17 +186,19 @@ def _keep(kept: Kept, maxima: list[tuple[FloatArray, FloatArray]], n_curves: int
 def _slots(kept: Kept) -> Slots:
     """The peak slots of the kept maxima (flag 1.0 for a current maximum, 0.0 for a kept one), each
     curve's padded with the coarse grid's points farthest from them (flag 0.0: plain rows)."""
-    taus: list[float] = []
-    own: list[float] = []
-    for held in kept:
-        chosen = [(t, 1.0 if current else 0.0) for t, _, current in held]
+    taus = np.empty(len(kept) * PER_CURVE)
+    own = np.zeros(len(kept) * PER_CURVE)
+    for c, held in enumerate(kept):
+        chosen = [t for t, _, _ in held]
+        flags = [1.0 if current else 0.0 for _, _, current in held]
         while len(chosen) < PER_CURVE:
-            gaps = [min((abs(t - s) for s, _ in chosen), default=1.0) for t in _COARSE_T]
-            chosen.append((float(_COARSE_T[int(np.argmax(gaps))]), 0.0))
-        for t, flag in sorted(chosen):
-            taus.append(t)
-            own.append(flag)
-    return np.asarray(taus, dtype=float), np.asarray(own, dtype=float)
+            gaps = np.min(np.abs(_COARSE_T[:, None] - np.asarray(chosen)[None, :]), axis=1, initial=1.0)
+            chosen.append(float(_COARSE_T[int(np.argmax(gaps))]))
+            flags.append(0.0)
+        order = np.argsort(chosen)
+        taus[c * PER_CURVE : (c + 1) * PER_CURVE] = np.asarray(chosen)[order]
+        own[c * PER_CURVE : (c + 1) * PER_CURVE] = np.asarray(flags)[order]
+    return taus, own
 
 
 def _missed(curves: SlotCurves, segment: Segment, rows: FloatArray) -> tuple[bool, list[Any]]:
@@ -285,7 +287,7 @@ def solve_slots(
         return params(np.concatenate((slots[0], _PLAIN_T)), slots[1], x)
 
     x_at = None if x_slots is None else x_slots.at(z)
-    if scan is not None:
+    if scan is not None and curves is not None:  # the integral objective: IPOPT from the centre
         z[0] = _scan(scan, z, box, lambda at: packed(_slots(kept_at(at)), x_at))
     kept = kept_at(z)
     x_at = None if x_slots is None else x_slots.at(z)
