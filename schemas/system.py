@@ -78,6 +78,11 @@ class SystemSpec(ApiModel):
         f"1's l_m or r_m >= {MIN_ARM_LENGTH_M:g} m (so that b, c and α3 are > 0).",
     )
 
+    def __hash__(self) -> int:
+        """The hash of the bodies (frozen, like the model). Hashable, the ``TABLE1`` default of
+        the requests is shared by pydantic rather than deep-copied into every request (~0.03 ms)."""
+        return hash(tuple(self.bodies))
+
     @model_validator(mode="after")
     def _arm_rules(self) -> SystemSpec:
         base, link1, link2 = self.bodies
