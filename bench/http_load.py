@@ -8,7 +8,8 @@ Starts ``python -m app`` on a free 127.0.0.1 port, then for ``/v1/feasibility`` 
 - sequential HTTP latency over one keep-alive connection (p50, p99) and the overhead over ``core``,
   with two clients: httpx (what a Python user runs; about 0.6 ms of the latency is httpx itself) and a
   minimal HTTP/1.1 client on a raw socket (``raw``: what the server adds, the client's cost aside);
-- the floor: ``GET /healthz`` over the raw socket (uvicorn, Starlette and loopback, no work);
+- the floors: ``GET /healthz`` over the raw socket (uvicorn, Starlette and loopback, no work) and with
+  httpx (the same plus httpx's own cost: what no server change can remove from the httpx figures);
 - throughput: a fixed number of requests from ``--concurrency`` concurrent connections (requests/s, p50,
   p99).
 
@@ -150,15 +151,26 @@ class RawClient:
 
 def interleaved(case: dict[str, Any], base: str, count: int) -> dict[str, list[float]]:
     """``count`` rounds of: the solver call, the in-process service call, one HTTP request with httpx,
-    one with the raw client and a raw ``GET /healthz`` (each on its own keep-alive connection).
+    one with the raw client, a raw ``GET /healthz`` and one with httpx (each on its own keep-alive
+    connection).
 
     Interleaving makes them see the same machine state, so that their difference is the HTTP
     overhead rather than drift between separate runs. Latencies in seconds.
     """
-    out: dict[str, list[float]] = {"core": [], "service": [], "http": [], "raw": [], "floor": []}
+    out: dict[str, list[float]] = {
+        "core": [],
+        "service": [],
+        "http": [],
+        "raw": [],
+        "floor": [],
+        "httpx_floor": [],
+    }
     raw, floor = RawClient(base), RawClient(base)
     payload = json.dumps(case["body"]).encode()
-    with httpx.Client(base_url=base, timeout=60.0) as client:
+    with (
+        httpx.Client(base_url=base, timeout=60.0) as client,
+        httpx.Client(base_url=base, timeout=60.0) as floor_client,
+    ):
 
         def call() -> None:
             """One request; an error status stops the benchmark."""
@@ -171,6 +183,7 @@ def interleaved(case: dict[str, Any], base: str, count: int) -> dict[str, list[f
             "http": call,
             "raw": lambda: raw.request("POST", case["path"], payload),
             "floor": lambda: floor.request("GET", "/healthz"),
+            "httpx_floor": lambda: floor_client.get("/healthz").raise_for_status(),
         }
         for fn in calls.values():
             time_calls(fn, 0, warmup=5)
@@ -240,8 +253,12 @@ def cases() -> list[dict[str, Any]]:
             ).model_dump_json(),
         }
     ]
-    for name in ("A", "A_min_peak_torque"):
-        body = PLAN_EXAMPLES[name]["value"]
+    plans = {
+        "plan (example A, paper b4 = -15)": PLAN_EXAMPLES["A"]["value"],
+        "plan (example A, b4 = -15, 201 samples)": {**PLAN_EXAMPLES["A"]["value"], "samples": 201},
+        "plan (example A, min_peak_torque, IPOPT)": PLAN_EXAMPLES["A_min_peak_torque"]["value"],
+    }
+    for label, body in plans.items():
         req = PlanRequest.model_validate(body)
 
         def core(req: PlanRequest = req) -> object:
@@ -260,9 +277,6 @@ def cases() -> list[dict[str, Any]]:
             """The service path without HTTP: validate, solve, serialise."""
             return mapping.plan(PlanRequest.model_validate_json(json.dumps(body)), settings).model_dump_json()
 
-        label = (
-            "plan (example A, paper b4 = -15)" if name == "A" else "plan (example A, min_peak_torque, IPOPT)"
-        )
         out.append({"name": label, "path": "/v1/plan", "body": body, "core": core, "service": service})
     return out
 
@@ -300,6 +314,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             http_seq = summary_ms(rounds["http"])
             raw_seq = summary_ms(rounds["raw"])
             floor = summary_ms(rounds["floor"])
+            httpx_floor = summary_ms(rounds["httpx_floor"])
+            raw_paired = [r - c for r, c in zip(rounds["raw"], rounds["core"], strict=True)]
             paired = [h - c for h, c in zip(rounds["http"], rounds["core"], strict=True)]
             load = concurrent(base, case["path"], case["body"], args.requests, args.concurrency)
             results.append(
@@ -314,7 +330,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                     "http_overhead_over_service_p50_ms": http_seq["p50_ms"] - service["p50_ms"],
                     "raw_sequential": raw_seq,
                     "raw_overhead_p50_ms": raw_seq["p50_ms"] - core["p50_ms"],
+                    "raw_overhead_paired_p50_ms": percentile(raw_paired, 0.5) * 1000.0,
                     "healthz_floor": floor,
+                    "healthz_floor_httpx": httpx_floor,
                     "http_concurrent": load,
                 }
             )
@@ -334,8 +352,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "results": results,
     }
     columns = (
-        "core p50", "svc p50", "http p50", "overhead", "raw p50", "raw over", "floor", "req/s", "load p50",
-        "load p99",
+        "core p50", "svc p50", "http p50", "overhead", "raw p50", "raw over", "floor", "httpx flr", "req/s",
+        "load p50", "load p99",
     )  # fmt: skip
     print(f"{'call':44}" + "".join(f"{c:>10}" for c in columns))
     for r in results:
@@ -347,15 +365,16 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             r["raw_sequential"]["p50_ms"],
             r["raw_overhead_p50_ms"],
             r["healthz_floor"]["p50_ms"],
+            r["healthz_floor_httpx"]["p50_ms"],
             r["http_concurrent"]["requests_per_s"],
             r["http_concurrent"]["p50_ms"],
             r["http_concurrent"]["p99_ms"],
         )
         print(f"{r['name']:44}" + "".join(f"{v:10.2f}" for v in values))
     print(
-        f"(milliseconds; overhead = http p50 - core p50 (httpx), raw over = raw p50 - core p50 (raw socket "
-        f"client), floor = raw GET /healthz; load: {args.requests} requests "
-        f"from {args.concurrency} connections)"
+        "(milliseconds; overhead = http p50 - core p50 (httpx client), raw over = raw p50 - core p50 (raw "
+        "socket client); floor, httpx flr = GET /healthz with each client: httpx flr - floor is httpx's own "
+        f"cost; load: {args.requests} requests from {args.concurrency} connections)"
     )
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / f"http_load-{datetime.now(UTC).strftime('%Y%m%dT%H%M%SZ')}.json"
