@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import solver
 from app.errors import ApiProblem, field_error
-from schemas import LimitsSpec, PlanRequest, RangeLimitsSpec, SystemSpec
+from schemas import TABLE1, LimitsSpec, PlanRequest, RangeLimitsSpec, SystemSpec
 from schemas.configuration import (
     EndEffectorConfiguration,
     GoalEndEffectorConfiguration,
@@ -109,11 +109,22 @@ def input_problem(error: solver.InputError, system_prefix: Sequence[str] = ("sys
     return ApiProblem(422, error.code, detail, errors=[err])
 
 
+def _build_system(spec: SystemSpec) -> solver.System:
+    bodies = [solver.Body(b.mass_kg, b.inertia_kgm2, b.l_m, b.r_m) for b in spec.bodies]
+    return solver.System((bodies[0], bodies[1], bodies[2]))
+
+
+#: The solver's system for the requests' default ``TABLE1`` (which pydantic shares rather than copies;
+#: the system is frozen): built once rather than per request.
+_TABLE1_SYSTEM = _build_system(TABLE1)
+
+
 def to_system(spec: SystemSpec, system_prefix: Sequence[str] = ("system",)) -> solver.System:
     """The solver's :class:`~solver.System` for ``spec`` (its own checks raise a 422 problem)."""
+    if spec is TABLE1:
+        return _TABLE1_SYSTEM
     try:
-        bodies = [solver.Body(b.mass_kg, b.inertia_kgm2, b.l_m, b.r_m) for b in spec.bodies]
-        return solver.System((bodies[0], bodies[1], bodies[2]))
+        return _build_system(spec)
     except solver.InputError as error:
         raise input_problem(error, system_prefix) from None
 
