@@ -9,7 +9,7 @@ start, and the stages of a request check its deadline (:func:`check_deadline`, w
 The threads take calls from one queue and hand each answer straight to the waiting request's asyncio
 future (``loop.call_soon_threadsafe``): no ``concurrent.futures`` future, its locks and its callback
 chain in between (``ThreadPoolExecutor`` with ``asyncio.wrap_future`` cost about 0.06 ms more per
-request; bench/http_load.py).
+request, measured in process).
 """
 
 from __future__ import annotations
