@@ -40,11 +40,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.pool = SolverPool(settings.threads, settings.request_timeout_s)
     install_handlers(app)
     for module in (plan, figures, feasibility, systems, health, page):
-        # The routes themselves (each carries its router's prefix, tags and options), not the router:
-        # FastAPI matches an included router's routes through a wrapper per router, twice per request
-        # (about 0.02 ms per request, in process); routes, their order and the OpenAPI document are the
-        # same either way.
-        app.router.routes.extend(module.router.routes)
+        app.include_router(module.router)
     app.add_middleware(BodySizeLimitMiddleware, max_body_bytes=settings.max_body_bytes)
     app.add_middleware(UnexpectedErrorMiddleware)  # outermost of ours: answers what escapes the rest
     install_openapi(app)
