@@ -92,25 +92,21 @@ class Criterion:
         return self.squared_limit_terms(_squares(tau), _squares(rate), refs, torque_limits, rate_limits)
 
     def squared_peak_terms(
-        self, tau_sq: Sequence[Any], rate_sq: Sequence[Any], refs: NlpRefs, rate_limits: bool
+        self, tau: Sequence[Any], rate: Sequence[Any], refs: NlpRefs, rate_limits: bool
     ) -> list[Any]:
-        """:meth:`peak_terms` from the squares τj², q̇j² (which may be estimates of their peaks)."""
-        return [tau_sq[0] / refs.torque_ref[0] ** 2, tau_sq[1] / refs.torque_ref[1] ** 2]
+        """:meth:`peak_terms` from the squares ``tau`` = (τ1², τ2²), ``rate`` = (q̇1², q̇2²) (which may
+        be estimates of their peaks)."""
+        return [tau[0] / refs.torque_ref[0] ** 2, tau[1] / refs.torque_ref[1] ** 2]
 
     def squared_limit_terms(
-        self,
-        tau_sq: Sequence[Any],
-        rate_sq: Sequence[Any],
-        refs: NlpRefs,
-        torque_limits: bool,
-        rate_limits: bool,
+        self, tau: Sequence[Any], rate: Sequence[Any], refs: NlpRefs, torque_limits: bool, rate_limits: bool
     ) -> list[Any]:
-        """:meth:`limit_terms` from the squares τj², q̇j²."""
+        """:meth:`limit_terms` from the squares ``tau`` = (τ1², τ2²), ``rate`` = (q̇1², q̇2²)."""
         g: list[Any] = []
         if torque_limits:
-            g += [tau_sq[0] / refs.torque_limit[0] ** 2 - 1.0, tau_sq[1] / refs.torque_limit[1] ** 2 - 1.0]
+            g += [tau[0] / refs.torque_limit[0] ** 2 - 1.0, tau[1] / refs.torque_limit[1] ** 2 - 1.0]
         if rate_limits:
-            g += [rate_sq[0] / refs.rate_limit[0] ** 2 - 1.0, rate_sq[1] / refs.rate_limit[1] ** 2 - 1.0]
+            g += [rate[0] / refs.rate_limit[0] ** 2 - 1.0, rate[1] / refs.rate_limit[1] ** 2 - 1.0]
         return g
 
     def integral_objective(self, integral: Callable[[], Any]) -> Any:
@@ -149,7 +145,7 @@ class _MinTorqueSquared(Criterion):
     epigraph = False
 
     def squared_peak_terms(
-        self, tau_sq: Sequence[Any], rate_sq: Sequence[Any], refs: NlpRefs, rate_limits: bool
+        self, tau: Sequence[Any], rate: Sequence[Any], refs: NlpRefs, rate_limits: bool
     ) -> list[Any]:
         return []
 
@@ -176,23 +172,15 @@ class _MinTime(Criterion):
     objective = Objective.MIN_TIME
 
     def squared_peak_terms(
-        self, tau_sq: Sequence[Any], rate_sq: Sequence[Any], refs: NlpRefs, rate_limits: bool
+        self, tau: Sequence[Any], rate: Sequence[Any], refs: NlpRefs, rate_limits: bool
     ) -> list[Any]:
-        terms = [tau_sq[0] / refs.torque_limit[0] ** 2, tau_sq[1] / refs.torque_limit[1] ** 2]
+        terms = [tau[0] / refs.torque_limit[0] ** 2, tau[1] / refs.torque_limit[1] ** 2]
         if rate_limits:
-            terms += [
-                (rate_sq[0] / refs.rate_limit[0] ** 2) ** 2,
-                (rate_sq[1] / refs.rate_limit[1] ** 2) ** 2,
-            ]
+            terms += [(rate[0] / refs.rate_limit[0] ** 2) ** 2, (rate[1] / refs.rate_limit[1] ** 2) ** 2]
         return terms
 
     def squared_limit_terms(
-        self,
-        tau_sq: Sequence[Any],
-        rate_sq: Sequence[Any],
-        refs: NlpRefs,
-        torque_limits: bool,
-        rate_limits: bool,
+        self, tau: Sequence[Any], rate: Sequence[Any], refs: NlpRefs, torque_limits: bool, rate_limits: bool
     ) -> list[Any]:
         return []  # the limits are the epigraph's
 
