@@ -149,13 +149,8 @@ def _profiles(
     angle q1 on the time grid, dx/dw at both ends and, when ``estimated``, the squares of τ1, τ2, q̇1,
     q̇2 estimated at their peaks near the slots ``taus`` (:func:`solver.step_slots.peak_squares`)."""
     k = _symbolic_k(params)
-    w_in, h, u_in, v_in, v_fin = (params[n] for n in ("w_in", "h", "u_in", "v_in", "v_fin"))
-    u_fin_rest, sigma, b4_scale, duration = (
-        params[n] for n in ("u_fin_rest", "sigma", "coef_scale", "duration")
-    )
-    b4 = z[0] * b4_scale
-    u_fin = k.alpha0 * z[1] + u_fin_rest
-    path = QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, b4)
+    w_in, h, sigma, duration = (params[n] for n in ("w_in", "h", "sigma", "duration"))
+    path = _path(z, params)
 
     def at(taus: Any) -> tuple[Any, Any, Any, Any, Any, Any, Any]:
         s, ds, dds = quintic(taus)
@@ -187,11 +182,16 @@ def _profiles(
 def _x_rows(z: Any, params: Params) -> tuple[Any, Any]:
     """x = cos q2 estimated at its maxima and minima near the slots ``xis`` (normalised ω;
     :func:`solver.step_slots.x_extremes`)."""
+    path = _path(z, params)
+    return x_extremes(lambda xi: path.x(params["h"] * xi)[0], params["xis"], params["x_own"])
+
+
+def _path(z: Any, params: Params) -> QuarticPath:
+    """The quartic of the NLP point z = (b4 / b4_scale, θ0_fin, P), symbolic."""
     k = _symbolic_k(params)
     w_in, h, u_in, v_in, v_fin = (params[n] for n in ("w_in", "h", "u_in", "v_in", "v_fin"))
     u_fin = k.alpha0 * z[1] + params["u_fin_rest"]
-    path = QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, z[0] * params["coef_scale"])
-    return x_extremes(lambda xi: path.x(h * xi)[0], params["xis"], params["x_own"])
+    return QuarticPath.through(k, w_in, w_in + h, u_in, u_fin, v_in, v_fin, z[0] * params["coef_scale"])
 
 
 def _simpson(n: int) -> np.ndarray[Any, np.dtype[np.float64]]:

@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.integrate import simpson
 
-from solver.dynamics import elbow_rates
+from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
 from solver.motion import Motion, motion_from_paths
 from solver.polynomial import QuarticPath, quintic
@@ -98,16 +98,29 @@ class QuarticSegment:
         """:attr:`SegmentKind.QUARTIC`."""
         return SegmentKind.QUARTIC
 
-    def evaluate(self, t: FloatArray) -> Motion:
-        """The motion at local instants ``t``; needs |x| < 1 at every instant (see the certificate)."""
-        k, p = self.k, self.path
+    def _elbow(self, t: FloatArray) -> tuple[FloatArray, ...]:
+        """(ω, ω̇, ω̈, cos q2, sin q2, q̇2, q̈2) at local instants ``t``."""
+        p = self.path
         s, ds, dds = _timing(t, self.duration)
         omega, d_omega, dd_omega = p.h * s, p.h * ds, p.h * dds
         x, dx, ddx = p.x(omega)
         c2 = np.clip(x, -1.0, 1.0)
         s2 = self.sigma * np.sqrt(np.maximum(0.0, 1.0 - c2 * c2))
-        q2 = self.sigma * np.arccos(c2)
         d_q2, dd_q2 = elbow_rates(c2, dx, ddx, s2, d_omega, dd_omega)
+        return omega, d_omega, dd_omega, c2, s2, d_q2, dd_q2
+
+    def loads(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """τ1, τ2 [N m] and q̇1, q̇2 [rad/s] at local instants ``t``, without the rest of the motion (the
+        active-set NLP's dense checks, solver.step_slots)."""
+        _, d_omega, dd_omega, c2, s2, d_q2, dd_q2 = self._elbow(t)
+        _, tau1, tau2, d_q1 = arm_loads(self.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
+        return tau1, tau2, d_q1, d_q2
+
+    def evaluate(self, t: FloatArray) -> Motion:
+        """The motion at local instants ``t``; needs |x| < 1 at every instant (see the certificate)."""
+        k, p = self.k, self.path
+        omega, d_omega, dd_omega, c2, s2, d_q2, dd_q2 = self._elbow(t)
+        q2 = self.sigma * np.arccos(c2)
         theta1 = p.w_in + omega
         # θ0 = (u − α2 θ2 − α3 sin q2)/α0, written relative to the start so that no large terms cancel.
         du = p.u(omega) - p.shifted[4]

@@ -24,10 +24,9 @@ import numpy as np
 import numpy.typing as npt
 
 from solver.certificate import certify
-from solver.dynamics import arm_loads, elbow_rates
 from solver.joint_limits import XBand
 from solver.nlp import Nlp, Run
-from solver.polynomial import QuarticPath, quintic
+from solver.polynomial import QuarticPath
 from solver.segments import PEAK_GRID, QuarticSegment, Segment
 from solver.slot_rows import PER_CURVE, PLAIN, X_SLOTS, curve_count
 
@@ -83,21 +82,13 @@ class SlotCurves:
 
 
 def _loads(segment: Segment, taus: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """τ1, τ2, q̇1, q̇2 of ``segment`` at normalised instants ``taus``: for the quartic step the core's
-    own formulas (:func:`~solver.dynamics.elbow_rates`, :func:`~solver.dynamics.arm_loads`, as
-    :meth:`QuarticSegment.evaluate` applies them) without the rest of the motion, else its motion."""
-    if not isinstance(segment, QuarticSegment):
-        m = segment.evaluate(taus * segment.duration)
-        return m.tau1, m.tau2, m.d_q1, m.d_q2
-    path, duration = segment.path, segment.duration
-    s, ds, dds = quintic(np.clip(taus, 0.0, 1.0))
-    omega, d_omega, dd_omega = path.h * s, path.h * ds / duration, path.h * dds / duration**2
-    x, dx, ddx = path.x(omega)
-    c2 = np.clip(x, -1.0, 1.0)
-    s2 = segment.sigma * np.sqrt(np.maximum(0.0, 1.0 - c2 * c2))
-    d_q2, dd_q2 = elbow_rates(c2, dx, ddx, s2, d_omega, dd_omega)
-    _, tau1, tau2, d_q1 = arm_loads(segment.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
-    return tau1, tau2, d_q1, d_q2
+    """τ1, τ2, q̇1, q̇2 of ``segment`` at normalised instants ``taus`` (the quartic step's
+    :meth:`~solver.segments.QuarticSegment.loads`, else its motion's)."""
+    t = np.asarray(taus, dtype=float) * segment.duration
+    if isinstance(segment, QuarticSegment):
+        return segment.loads(t)
+    m = segment.evaluate(t)
+    return m.tau1, m.tau2, m.d_q1, m.d_q2
 
 
 @dataclass(frozen=True)
@@ -115,9 +106,7 @@ class XSlots:
         crit = [float(w) for w in path.critical_points()][:X_SLOTS]
         xis = [w / path.h for w in crit]
         bends = [float(np.asarray(path.x(np.asarray([w]))[2]).ravel()[0]) for w in crit]
-        while len(xis) < X_SLOTS:
-            gaps = [min((abs(t - s) for s in xis), default=1.0) for t in _X_COARSE]
-            xis.append(float(_X_COARSE[int(np.argmax(gaps))]))
+        xis = _padded(xis, _X_COARSE, X_SLOTS)
         own = np.zeros(2 * X_SLOTS)
         for i, bend in enumerate(bends):
             own[i if bend < 0.0 else X_SLOTS + i] = 1.0
@@ -127,6 +116,15 @@ class XSlots:
         """True when the step's exact extremes of x (the certificate) leave the window by > X_TOL."""
         cert = certify(self.path(z), self.window)
         return not (self.window.lo - X_TOL <= cert.x_min and cert.x_max <= self.window.hi + X_TOL)
+
+
+def _padded(chosen: list[float], grid: FloatArray, n: int) -> list[float]:
+    """``chosen`` and then, up to ``n`` instants, the points of ``grid`` farthest from those so far."""
+    out = list(chosen)
+    while len(out) < n:
+        gaps = np.min(np.abs(grid[:, None] - np.asarray(out)[None, :]), axis=1, initial=1.0)
+        out.append(float(grid[int(np.argmax(gaps))]))
+    return out
 
 
 def _refined_maxima(curves: FloatArray, grid: FloatArray = _DENSE_T) -> list[tuple[FloatArray, FloatArray]]:
@@ -191,10 +189,8 @@ def _slots(kept: Kept) -> Slots:
     for c, held in enumerate(kept):
         chosen = [t for t, _, _ in held]
         flags = [1.0 if current else 0.0 for _, _, current in held]
-        while len(chosen) < PER_CURVE:
-            gaps = np.min(np.abs(_COARSE_T[:, None] - np.asarray(chosen)[None, :]), axis=1, initial=1.0)
-            chosen.append(float(_COARSE_T[int(np.argmax(gaps))]))
-            flags.append(0.0)
+        flags += [0.0] * (PER_CURVE - len(chosen))
+        chosen = _padded(chosen, _COARSE_T, PER_CURVE)
         order = np.argsort(chosen)
         taus[c * PER_CURVE : (c + 1) * PER_CURVE] = np.asarray(chosen)[order]
         own[c * PER_CURVE : (c + 1) * PER_CURVE] = np.asarray(flags)[order]
