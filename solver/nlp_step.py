@@ -18,6 +18,7 @@ import numpy as np
 from solver.certificate import Certificate
 from solver.joint_limits import limit_margins
 from solver.nlp import LIMIT_SAFETY, Params
+from solver.objectives import NlpRefs
 from solver.problem import Limits, Objective
 from solver.segments import Segment, Trajectory
 from solver.single_step import SingleStepProblem
@@ -28,6 +29,7 @@ __all__ = [
     "edge_flags",
     "edge_rows",
     "epigraph_start",
+    "limit_refs",
     "pack_step",
     "peak_grid",
     "q1_window",
@@ -146,6 +148,15 @@ def edge_rows(k: Any, params: Params, slopes: tuple[Any, Any]) -> list[Any]:
     return rows
 
 
+def limit_refs(torque_ref: tuple[float, float], rate_limit: tuple[float, float]) -> NlpRefs:
+    """The numeric references the single-step NLPs' terms are packed with (:func:`pack_step`):
+    ``torque_ref``, and the limits ``LIMIT_SAFETY`` inside (``torque_ref`` is the torque limit when
+    there is one, so that the dense check after the solve passes)."""
+    safe = 1.0 - LIMIT_SAFETY
+    limit = (torque_ref[0] * safe, torque_ref[1] * safe)
+    return NlpRefs(torque_ref, limit, (rate_limit[0] * safe, rate_limit[1] * safe))
+
+
 def pack_step(
     params: Params,
     problem: SingleStepProblem,
@@ -159,10 +170,9 @@ def pack_step(
     edges: tuple[float, ...] = (0.0,) * 8,
 ) -> list[float]:
     """The :func:`step_params` vector of ``problem``: ``window`` is (x_lo, x_hi) (:func:`x_window`),
-    ``q1_range`` the shoulder window (:func:`q1_window`), ``edges`` :func:`edge_flags`; limits are
-    enforced ``LIMIT_SAFETY`` inside (``torque_ref`` is the torque limit when there is one, so that the
-    dense check after the solve passes). Slot flags are 0.0, x slots evenly spaced."""
-    k, safe = problem.k, 1.0 - LIMIT_SAFETY
+    ``q1_range`` the shoulder window (:func:`q1_window`), ``edges`` :func:`edge_flags`; the references
+    are :func:`limit_refs`'. Slot flags are 0.0, x slots evenly spaced."""
+    k, refs = problem.k, limit_refs(torque_ref, rate_limit)
     weights: dict[str, Any] = {}
     if "slot_own" in params.sizes:
         weights["slot_own"] = [0.0] * params.sizes["slot_own"]
@@ -173,8 +183,8 @@ def pack_step(
         alpha=(k.alpha0, k.alpha1, k.alpha2, k.alpha3), w_in=problem.start.theta1, h=problem.h,
         u_in=problem.u_in, v_in=problem.v_in, v_fin=problem.v_fin, u_fin_rest=problem.u_fin_rest,
         sigma=float(problem.sigma), coef_scale=coef_scale, duration=duration, x_lo=window[0],
-        x_hi=window[1], torque_ref=torque_ref, torque_limit=(torque_ref[0] * safe, torque_ref[1] * safe),
-        rate_limit=(rate_limit[0] * safe, rate_limit[1] * safe), q1_range=q1_range, edges=edges, taus=taus,
+        x_hi=window[1], torque_ref=torque_ref, torque_limit=refs.torque_limit,
+        rate_limit=refs.rate_limit, q1_range=q1_range, edges=edges, taus=taus,
         **weights,
     )  # fmt: skip
 

@@ -18,6 +18,7 @@ from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.joint_limits import XBand
 from solver.nlp import (
+    SLOT_HEADROOM,
     Run,
     balanced_duration,
     expired,
@@ -27,6 +28,7 @@ from solver.nlp import (
 from solver.nlp_step import (
     edge_flags,
     epigraph_start,
+    limit_refs,
     pack_step,
     peak_grid,
     q1_window,
@@ -38,11 +40,11 @@ from solver.paper_nlp import PaperStructure, paper_nlp, solver_builds
 from solver.polynomial import QuarticPath
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
-from solver.segments import QuarticSegment, Trajectory
+from solver.segments import QuarticSegment, Segment, Trajectory
 from solver.single_step import SingleStepProblem
 from solver.slot_rows import X_SLOTS, slot_count
 from solver.step_rescue import into_exact_interval, range_miss, scalar_search
-from solver.step_slots import SlotCurves, XSlots, solve_slots
+from solver.step_slots import BoxMerit, SlotCurves, XSlots, solve_slots
 
 FloatArray = np.ndarray[Any, np.dtype[np.float64]]
 
@@ -184,6 +186,11 @@ def optimise_single_step(
         if exact and not peak_objective:  # P is not used: held at 0
             x0[2] = 0.0
             return x0
+        if exact:  # just above the NLP's own rows at x0 (what it bounds)
+            assert nlp.merit is not None
+            top = float(nlp.merit(x0, p)[0])
+            x0[2] = min(top * (1.0 + SLOT_HEADROOM) + 1e-12, 1e300) if math.isfinite(top) else 1e300
+            return x0
         tau0, rate0 = nlp.profile(x0, p)
         x0[2] = epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
         return x0
@@ -216,11 +223,20 @@ def optimise_single_step(
         def path_of(z: FloatArray) -> QuarticPath:
             return problem.path(b4_of(z), min(max(float(z[1]), t_lo), t_hi))
 
+        def segment_of(z: FloatArray) -> Segment:
+            return problem.segment(b4_of(z), min(max(float(z[1]), t_lo), t_hi), t_nlp)
+
         x_slots = XSlots(path_of, shrunk) if key.x_slots else None
+        curves = SlotCurves(tref, rlim, key.rate_limits) if rows else None
+        ends = [segment_of(np.asarray([w, start_z[1]])) for w in (0.0, 1.0)]
+        scan = None
+        if curves is not None and all(isinstance(seg, QuarticSegment) for seg in ends):
+            low, high = (seg for seg in ends if isinstance(seg, QuarticSegment))
+            flags = (key.torque_limits, key.rate_limits)
+            scan = BoxMerit(low, high, criterion(key.objective), limit_refs(tref, rlim), flags, curves)
         z = solve_slots(
-            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box, scan=nlp.scan,
-            segment=lambda z: problem.segment(b4_of(z), min(max(float(z[1]), t_lo), t_hi), t_nlp),
-            rows=nlp.rows, curves=SlotCurves(tref, rlim, key.rate_limits) if rows else None,
+            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box, scan=scan,
+            segment=segment_of, rows=nlp.rows, curves=curves,
             x_slots=x_slots, epigraph=epigraph, bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},
             params=lambda taus, own, x: params(settings.margin, taus, own, x),
         )  # fmt: skip

@@ -25,7 +25,6 @@ from solver.objectives import NlpRefs, criterion
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import Objective, SolverSettings
 from solver.slot_rows import PER_CURVE, curve_count, peak_squares, x_extremes
-from solver.step_slots import SCAN
 
 __all__ = ["FixedTheta", "PaperNlp", "PaperStructure", "paper_nlp", "solver_builds"]
 
@@ -106,13 +105,12 @@ class PaperNlp:
         self.lock = self.nlp.lock
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
         #: exact: the objective (the largest peak term for an epigraph) and the largest limit term at
-        #: the slots, at SCAN points z at once (solver.step_slots)
-        self.scan: ca.Function | None = None
+        #: the slots, at a point z (the epigraph's start)
+        self.merit: ca.Function | None = None
         if key.exact:
             s_obj = ca.mmax(ca.vertcat(*peaks)) if crit.epigraph else obj
             s_viol = ca.mmax(ca.vertcat(*limit_rows)) if limit_rows else ca.SX(-1.0)
-            merit = ca.Function("merit", [z, p], [s_obj, s_viol])
-            self.scan = merit.map("scan", "serial", SCAN, [1], [])
+            self.merit = ca.Function("merit", [z, p], [s_obj, s_viol])
 
 
 class FixedTheta(Nlp):

@@ -104,15 +104,37 @@ class QuarticSegment:
         s, ds, dds = _timing(t, self.duration)
         omega, d_omega, dd_omega = p.h * s, p.h * ds, p.h * dds
         x, dx, ddx = p.x(omega)
+        return omega, d_omega, dd_omega, *self._elbow_at(x, dx, ddx, d_omega, dd_omega)
+
+    def _elbow_at(
+        self, x: FloatArray, dx: FloatArray, ddx: FloatArray, d_omega: FloatArray, dd_omega: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(cos q2, sin q2, q̇2, q̈2) from x, dx/dω, d²x/dω² and ω's rates."""
         c2 = np.clip(x, -1.0, 1.0)
         s2 = self.sigma * np.sqrt(np.maximum(0.0, 1.0 - c2 * c2))
         d_q2, dd_q2 = elbow_rates(c2, dx, ddx, s2, d_omega, dd_omega)
-        return omega, d_omega, dd_omega, c2, s2, d_q2, dd_q2
+        return c2, s2, d_q2, dd_q2
 
     def loads(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """τ1, τ2 [N m] and q̇1, q̇2 [rad/s] at local instants ``t``, without the rest of the motion (the
         active-set NLP's dense checks, solver.step_slots)."""
         _, d_omega, dd_omega, c2, s2, d_q2, dd_q2 = self._elbow(t)
+        _, tau1, tau2, d_q1 = arm_loads(self.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
+        return tau1, tau2, d_q1, d_q2
+
+    def loads_along(
+        self, other: QuarticSegment, weights: FloatArray, t: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """:meth:`loads` of the steps between this one and ``other`` (same ends, timing and branch:
+        steps of one θ0_fin that differ in b4 only), one row per weight w of ``weights``: the step whose
+        b4 is b4 + w (b4_other − b4). x and its ω-derivatives are affine in b4 (docs/method.md fact 1),
+        so every row costs array arithmetic only (the active-set NLP's scan, solver.step_slots)."""
+        p = self.path
+        s, ds, dds = _timing(t, self.duration)
+        omega, d_omega, dd_omega = p.h * s, p.h * ds, p.h * dds
+        w = np.asarray(weights, dtype=float)[:, None]
+        x, dx, ddx = (a + w * (b - a) for a, b in zip(p.x(omega), other.path.x(omega), strict=True))
+        c2, s2, d_q2, dd_q2 = self._elbow_at(x, dx, ddx, d_omega, dd_omega)
         _, tau1, tau2, d_q1 = arm_loads(self.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
         return tau1, tau2, d_q1, d_q2
 

@@ -7,8 +7,9 @@ at slots instead of a fixed time grid (:mod:`solver.slot_rows`): each curve's pe
 largest local maxima, where its rows estimate the peak, and a coarse uniform grid.
 
 The start is the best of :data:`SCAN` points of the b4 box, then of SCAN points around it, ZOOMS times
-(the NLP's own terms: on uniform slots, then at the slots of the best point so far, one vectorised
-call each), so that the slots start near the optimum's maxima. :func:`solve_slots` solves, evaluates
+(the NLP's terms on the placement grid, :class:`BoxMerit`: the steps of one θ0_fin are affine in b4,
+so the points are measured at once in array arithmetic), so that the slots start on the maxima of
+the scan's best point, near the optimum's. :func:`solve_slots` solves, evaluates
 the optimum on the core's dense grid and, if a curve peaks higher than its rows say, moves the peak
 slots onto the optimum's maxima and solves again from it (the active-set loop of issue 9: solve on a
 few points, verify on the dense grid, add the violated points).
@@ -26,11 +27,12 @@ import numpy.typing as npt
 from solver.certificate import certify
 from solver.joint_limits import XBand
 from solver.nlp import Nlp, Run
+from solver.objectives import Criterion, NlpRefs
 from solver.polynomial import QuarticPath
 from solver.segments import PEAK_GRID, QuarticSegment, Segment
 from solver.slot_rows import PER_CURVE, PLAIN, X_SLOTS, curve_count
 
-__all__ = ["DENSE", "ROUNDS", "SCAN", "SLOT_TOL", "SlotCurves", "XSlots", "solve_slots"]
+__all__ = ["DENSE", "ROUNDS", "SCAN", "SLOT_TOL", "BoxMerit", "Merit", "SlotCurves", "XSlots", "solve_slots"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -73,8 +75,13 @@ class SlotCurves:
 
     def of(self, segment: Segment, taus: FloatArray) -> FloatArray:
         """The normalised curves (one row each) of ``segment`` at normalised instants ``taus``."""
+        return self.normalised(*_loads(segment, taus))
+
+    def normalised(
+        self, tau1: FloatArray, tau2: FloatArray, d_q1: FloatArray, d_q2: FloatArray
+    ) -> FloatArray:
+        """The normalised curves (stacked on a new first axis) of the loads τ1, τ2, q̇1, q̇2."""
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            tau1, tau2, d_q1, d_q2 = _loads(segment, taus)
             rows = [np.abs(tau1) / self.torque_ref[0], np.abs(tau2) / self.torque_ref[1]]
             if self.rates:
                 rows += [np.abs(d_q1) / self.rate_ref[0], np.abs(d_q2) / self.rate_ref[1]]
@@ -215,33 +222,62 @@ def _missed(curves: SlotCurves, segment: Segment, rows: FloatArray) -> tuple[boo
     return bool(np.any(gap > SLOT_TOL) or np.any(gap < -OVER_TOL)), maxima
 
 
-def _scan(
-    scan: Callable[[FloatArray, list[float]], Any],
-    z: FloatArray,
-    box: tuple[float, float],
-    p_at: Callable[[FloatArray | None], list[float]],
-) -> float:
-    """The best z[0] in ``box``: of SCAN points, the least objective among those within the limits
-    (else the least violation), then of SCAN points around that one (ZOOMS levels). The first level
-    measures on uniform slots (the maxima move far across the box), the next ones at the slots of the
-    previous best (``scan(zs, p)`` gives the objectives and the largest limit terms of the points,
-    columns of ``zs``; ``p_at(z)`` the parameters with z's slots, uniform ones for None)."""
+#: What the scan measures of SCAN points z[0] at once: (objective, largest limit term, curves), the
+#: curves normalised (:class:`SlotCurves`) on the placement grid, shaped (curve, point, instant).
+Merit = Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray]]
+
+
+@dataclass(frozen=True)
+class BoxMerit:
+    """The scan's measure of the steps of one θ0_fin (:data:`Merit`): ``low`` and ``high`` are the steps at
+    z[0] = 0 and 1 (the others lie between them, :meth:`QuarticSegment.loads_along`), their loads on the
+    placement grid give the NLP's terms (``criterion`` with the numeric ``refs``), the largest over the
+    grid; the objective is 0 for the integral objective."""
+
+    low: QuarticSegment
+    high: QuarticSegment
+    criterion: Criterion
+    refs: NlpRefs
+    limits: tuple[bool, bool]  # torque limits, rate limits
+    curves: SlotCurves
+
+    def __call__(self, zs: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(objective, largest limit term, curves) of the points ``zs`` (their z[0])."""
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):  # inf where sin q2 = 0
+            loads = self.low.loads_along(self.high, zs, _PLACE_T * self.low.duration)
+            tau, rate = (loads[0] ** 2, loads[1] ** 2), (loads[2] ** 2, loads[3] ** 2)
+            peaks = self.criterion.squared_peak_terms(tau, rate, self.refs, self.limits[1])
+            rows = self.criterion.squared_limit_terms(tau, rate, self.refs, *self.limits)
+
+            def largest(terms: list[FloatArray], empty: float) -> FloatArray:
+                out = np.max(np.asarray(terms), axis=(0, 2)) if terms else np.full(len(zs), empty)
+                return np.where(np.isnan(out), np.inf, out)
+
+            return largest(peaks, 0.0), largest(rows, -1.0), self.curves.normalised(*loads)
+
+
+def _scan(merit: Merit, z: FloatArray, box: tuple[float, float]) -> tuple[float, FloatArray | None]:
+    """The best z[0] in ``box`` and its curves: of SCAN points, the least objective among those within
+    the limits (else the least violation), then of SCAN points around that one (ZOOMS levels); the
+    start's z[0] and None when no point is finite."""
     lo, hi = box
     best, step = float(z[0]), 0.5 * (hi - lo)
     mid = 0.5 * (lo + hi)
-    for zoom in range(ZOOMS):
+    curves = None
+    for _zoom in range(ZOOMS):
         zs = np.clip(np.linspace(mid - step, mid + step, SCAN + 2)[1:-1], lo, hi)
-        at = np.vstack((zs, np.full(SCAN, z[1]), np.full(SCAN, z[2])))
-        p = p_at(None if zoom == 0 else np.asarray([best, z[1], z[2]]))
-        obj, viol = (np.asarray(v, dtype=float).ravel() for v in scan(at, p))
+        obj, viol, each = merit(zs)
         ok = np.isfinite(obj) & (viol <= 0.0)
         finite = np.isfinite(viol)
         if np.any(ok):
-            best = float(zs[ok][np.argmin(obj[ok])])
+            i = int(np.flatnonzero(ok)[np.argmin(obj[ok])])
         elif np.any(finite):
-            best = float(zs[finite][np.argmin(viol[finite])])
+            i = int(np.flatnonzero(finite)[np.argmin(viol[finite])])
+        else:
+            return best, curves
+        best, curves = float(zs[i]), each[:, i, :]
         mid, step = best, 2.0 * step / (SCAN + 1)
-    return best
+    return best, curves
 
 
 def solve_slots(
@@ -251,7 +287,7 @@ def solve_slots(
     *,
     start: list[float],
     box: tuple[float, float],
-    scan: Callable[[FloatArray, list[float]], Any] | None,
+    scan: Merit | None,
     segment: Callable[[FloatArray], Segment],
     curves: SlotCurves | None,
     rows: Callable[[FloatArray, list[float]], Any],
@@ -274,18 +310,19 @@ def solve_slots(
     z = np.asarray(start, dtype=float)
     n_curves = curve_count(curves is not None and curves.rates)
 
-    def kept_at(z: FloatArray | None) -> Kept:
-        if curves is None or z is None:
-            return [[] for _ in range(n_curves)]
-        return _keep([], _refined_maxima(curves.of(segment(z), _PLACE_T), _PLACE_T), n_curves)
+    def kept_at(at: FloatArray) -> Kept:  # the maxima of the curves ``at`` (placement grid)
+        return _keep([], _refined_maxima(at, _PLACE_T), n_curves)
 
     def packed(slots: Slots, x: tuple[FloatArray, FloatArray] | None) -> list[float]:
         return params(np.concatenate((slots[0], _PLAIN_T)), slots[1], x)
 
-    x_at = None if x_slots is None else x_slots.at(z)
+    placed = None
     if scan is not None and curves is not None:  # the integral objective: IPOPT from the centre
-        z[0] = _scan(scan, z, box, lambda at: packed(_slots(kept_at(at)), x_at))
-    kept = kept_at(z)
+        z[0], placed = _scan(scan, z, box)
+    if curves is None:
+        kept: Kept = [[] for _ in range(n_curves)]
+    else:
+        kept = kept_at(curves.of(segment(z), _PLACE_T) if placed is None else placed)
     x_at = None if x_slots is None else x_slots.at(z)
     for _round in range(ROUNDS):
         p = packed(_slots(kept), x_at)

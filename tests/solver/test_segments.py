@@ -1,11 +1,13 @@
-"""Peak measurement of sampled motions (solver.segments.peak_of)."""
+"""Peak measurement of sampled motions (solver.segments.peak_of) and the quartic step's loads."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from solver.segments import peak_of
+from solver import SingleStepProblem, resolve_endpoints
+from solver.segments import QuarticSegment, peak_of
+from tests.paper_cases import CASES, TABLE1
 
 
 @pytest.mark.parametrize("phase", [0.0, 0.123, 0.4999, 1.7])
@@ -24,3 +26,24 @@ def test_peak_at_an_end_is_the_sample() -> None:
     assert peak_of(t**2) == 1.0
     assert peak_of(-(t**3)) == 1.0
     assert peak_of(np.zeros(5)) == 0.0
+
+
+def test_loads_along_are_the_loads_of_each_step() -> None:
+    """QuarticSegment.loads_along (the active-set scan's steps of many b4 at once, docs/method.md
+    fact 1: x is affine in b4) against the motion of each step built on its own (``evaluate``, the
+    plan's path) for example A at several b4 across its exact interval."""
+    start, goal = CASES["A"]
+    s, g = resolve_endpoints(TABLE1, start, goal)
+    prob = SingleStepProblem(TABLE1, s, g)
+    interval = prob.exact_b4_interval(g.theta0)
+    assert interval is not None
+    low, high = (prob.segment(b4, g.theta0, 10.0) for b4 in (interval.lo, interval.hi))
+    assert isinstance(low, QuarticSegment) and isinstance(high, QuarticSegment)
+    weights = np.array([0.05, 0.3, 0.5, 0.77, 0.95])
+    t = np.linspace(0.0, 10.0, 57)
+    got = low.loads_along(high, weights, t)
+    for row, w in enumerate(weights):
+        motion = prob.segment(interval.lo + w * (interval.hi - interval.lo), g.theta0, 10.0).evaluate(t)
+        for value, want in zip(got, (motion.tau1, motion.tau2, motion.d_q1, motion.d_q2), strict=True):
+            assert value.shape == (len(weights), len(t))
+            np.testing.assert_allclose(value[row], want, rtol=1e-9, atol=1e-9 * float(np.max(np.abs(want))))
