@@ -26,6 +26,7 @@ from solver.polynomial import QuarticPath, quintic
 __all__ = [
     "ElbowSegment",
     "LockedElbowSegment",
+    "QuarticPencil",
     "QuarticSegment",
     "Segment",
     "SegmentKind",
@@ -122,22 +123,6 @@ class QuarticSegment:
         _, tau1, tau2, d_q1 = arm_loads(self.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
         return tau1, tau2, d_q1, d_q2
 
-    def loads_along(
-        self, other: QuarticSegment, weights: FloatArray, t: FloatArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """:meth:`loads` of the steps between this one and ``other`` (same ends, timing and branch:
-        steps of one θ0_fin that differ in b4 only), one row per weight w of ``weights``: the step whose
-        b4 is b4 + w (b4_other − b4). x and its ω-derivatives are affine in b4 (docs/method.md fact 1),
-        so every row costs array arithmetic only (the active-set NLP's scan, solver.step_slots)."""
-        p = self.path
-        s, ds, dds = _timing(t, self.duration)
-        omega, d_omega, dd_omega = p.h * s, p.h * ds, p.h * dds
-        w = np.asarray(weights, dtype=float)[:, None]
-        x, dx, ddx = (a + w * (b - a) for a, b in zip(p.x(omega), other.path.x(omega), strict=True))
-        c2, s2, d_q2, dd_q2 = self._elbow_at(x, dx, ddx, d_omega, dd_omega)
-        _, tau1, tau2, d_q1 = arm_loads(self.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
-        return tau1, tau2, d_q1, d_q2
-
     def evaluate(self, t: FloatArray) -> Motion:
         """The motion at local instants ``t``; needs |x| < 1 at every instant (see the certificate)."""
         k, p = self.k, self.path
@@ -160,6 +145,32 @@ class QuarticSegment:
             c2,
             s2,
         )
+
+
+class QuarticPencil:
+    """The steps between two quartic steps ``low`` and ``high`` of the same ends, timing and branch
+    (steps of one θ0_fin that differ in b4 only), at local instants ``t``: the step of weight w has
+    b4 = b4_low + w (b4_high − b4_low). x and its ω-derivatives are affine in b4 (docs/method.md fact 1),
+    so :meth:`loads` of many steps costs array arithmetic only; what does not depend on w (the time law,
+    both ends' x) is computed once here (the active-set NLP's scan, solver.step_slots)."""
+
+    def __init__(self, low: QuarticSegment, high: QuarticSegment, t: FloatArray) -> None:
+        self.low = low
+        p = low.path
+        s, ds, dds = _timing(t, low.duration)
+        omega = p.h * s
+        self._rates = (p.h * ds, p.h * dds)
+        self._base = p.x(omega)
+        self._slope = tuple(b - a for a, b in zip(self._base, high.path.x(omega), strict=True))
+
+    def loads(self, weights: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """τ1, τ2 [N m] and q̇1, q̇2 [rad/s] of the steps of ``weights``, one row per weight."""
+        w = np.asarray(weights, dtype=float)[:, None]
+        x, dx, ddx = (a + w * d for a, d in zip(self._base, self._slope, strict=True))
+        d_omega, dd_omega = self._rates
+        c2, s2, d_q2, dd_q2 = self.low._elbow_at(x, dx, ddx, d_omega, dd_omega)
+        _, tau1, tau2, d_q1 = arm_loads(self.low.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
+        return tau1, tau2, d_q1, d_q2
 
 
 @dataclass(frozen=True)

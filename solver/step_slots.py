@@ -29,7 +29,7 @@ from solver.joint_limits import XBand
 from solver.nlp import Nlp, Run
 from solver.objectives import Criterion, NlpRefs
 from solver.polynomial import QuarticPath
-from solver.segments import PEAK_GRID, QuarticSegment, Segment
+from solver.segments import PEAK_GRID, QuarticPencil, QuarticSegment, Segment
 from solver.slot_rows import PER_CURVE, PLAIN, X_SLOTS, curve_count
 
 __all__ = ["DENSE", "ROUNDS", "SCAN", "SLOT_TOL", "BoxMerit", "Merit", "SlotCurves", "XSlots", "solve_slots"]
@@ -227,24 +227,28 @@ def _missed(curves: SlotCurves, segment: Segment, rows: FloatArray) -> tuple[boo
 Merit = Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray]]
 
 
-@dataclass(frozen=True)
 class BoxMerit:
     """The scan's measure of the steps of one θ0_fin (:data:`Merit`): ``low`` and ``high`` are the steps at
-    z[0] = 0 and 1 (the others lie between them, :meth:`QuarticSegment.loads_along`), their loads on the
-    placement grid give the NLP's terms (``criterion`` with the numeric ``refs``), the largest over the
-    grid; the objective is 0 for the integral objective."""
+    z[0] = 0 and 1 (the others lie between them, :class:`~solver.segments.QuarticPencil`), their loads on
+    the placement grid give the NLP's terms (``criterion`` with the numeric ``refs``), the largest over
+    the grid; the objective is 0 for the integral objective. ``limits``: (torque limits, rate limits)."""
 
-    low: QuarticSegment
-    high: QuarticSegment
-    criterion: Criterion
-    refs: NlpRefs
-    limits: tuple[bool, bool]  # torque limits, rate limits
-    curves: SlotCurves
+    def __init__(
+        self,
+        low: QuarticSegment,
+        high: QuarticSegment,
+        criterion: Criterion,
+        refs: NlpRefs,
+        limits: tuple[bool, bool],
+        curves: SlotCurves,
+    ) -> None:
+        self.pencil = QuarticPencil(low, high, _PLACE_T * low.duration)
+        self.criterion, self.refs, self.limits, self.curves = criterion, refs, limits, curves
 
     def __call__(self, zs: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(objective, largest limit term, curves) of the points ``zs`` (their z[0])."""
         with np.errstate(divide="ignore", over="ignore", invalid="ignore"):  # inf where sin q2 = 0
-            loads = self.low.loads_along(self.high, zs, _PLACE_T * self.low.duration)
+            loads = self.pencil.loads(zs)
             tau, rate = (loads[0] ** 2, loads[1] ** 2), (loads[2] ** 2, loads[3] ** 2)
             peaks = self.criterion.squared_peak_terms(tau, rate, self.refs, self.limits[1])
             rows = self.criterion.squared_limit_terms(tau, rate, self.refs, *self.limits)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from solver import SingleStepProblem, resolve_endpoints
-from solver.segments import QuarticSegment, peak_of
+from solver.segments import QuarticPencil, QuarticSegment, peak_of
 from tests.paper_cases import CASES, TABLE1
 
 
@@ -28,8 +28,8 @@ def test_peak_at_an_end_is_the_sample() -> None:
     assert peak_of(np.zeros(5)) == 0.0
 
 
-def test_loads_along_are_the_loads_of_each_step() -> None:
-    """QuarticSegment.loads_along (the active-set scan's steps of many b4 at once, docs/method.md
+def test_a_pencils_loads_are_the_loads_of_each_step() -> None:
+    """QuarticPencil.loads (the active-set scan's steps of many b4 at once, docs/method.md
     fact 1: x is affine in b4) against the motion of each step built on its own (``evaluate``, the
     plan's path) for example A at several b4 across its exact interval."""
     start, goal = CASES["A"]
@@ -41,7 +41,7 @@ def test_loads_along_are_the_loads_of_each_step() -> None:
     assert isinstance(low, QuarticSegment) and isinstance(high, QuarticSegment)
     weights = np.array([0.05, 0.3, 0.5, 0.77, 0.95])
     t = np.linspace(0.0, 10.0, 57)
-    got = low.loads_along(high, weights, t)
+    got = QuarticPencil(low, high, t).loads(weights)
     for row, w in enumerate(weights):
         motion = prob.segment(interval.lo + w * (interval.hi - interval.lo), g.theta0, 10.0).evaluate(t)
         for value, want in zip(got, (motion.tau1, motion.tau2, motion.d_q1, motion.d_q2), strict=True):
