@@ -90,7 +90,9 @@ class PaperNlp:
         self.n_g = int(gg.shape[0])
         # a solve takes ~10 iterations of ~0.1 ms: the deadline is looked at every 4th
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
-        options = slot_options(settings.ipopt_options()) if key.exact else settings.ipopt_options()
+        options = settings.ipopt_options()
+        if key.exact:
+            options = slot_options(options, scanned=not key.x_slots)
         if key.exact and not key.x_slots:  # θ0_fin fixed: a parameter, not a variable
             theta = {"x": ca.vertcat(z[0], z[2]), "p": ca.vertcat(p, z[1]), "f": obj, "g": gg}
             self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=4)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -160,9 +160,8 @@ class SingleStepProblem:
         for side in (band.hi, band.lo):
             if abs(side) < 1.0:
                 for w in (0.0, self.h):  # x(w) is cos q2 there whatever b4 (fact 1)
-                    slope = float(np.polyval(da, w))
-                    if abs(float(np.polyval(p0, w)) - side) <= SIDE_TOL and slope != 0.0:
-                        out.append(-float(np.polyval(dc, w)) / slope)
+                    if abs(_horner(p0, w) - side) <= SIDE_TOL and (slope := _horner(da, w)) != 0.0:
+                        out.append(-_horner(dc, w) / slope)
             shifted = p0.copy()
             shifted[-1] -= side
             # A C' − A' (C − x_e), degree <= 5 (A, C cubics), highest power first
@@ -329,3 +328,12 @@ class SingleStepProblem:
             coefficients=tuple(float(c) for c in coefficients),
         )
         return PlanResult(PlanStatus.OK, PlanStatus.OK.message, bounds, plan=plan, certificate=cert)
+
+
+def _horner(coeffs: np.ndarray[Any, Any], w: float) -> float:
+    """The polynomial ``coeffs`` (highest power first) at the scalar ``w``, in the order of operations
+    of :func:`numpy.polyval` (the same float), without its array overhead."""
+    y = 0.0
+    for c in coeffs.tolist():
+        y = y * w + c
+    return y

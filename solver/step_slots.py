@@ -75,7 +75,8 @@ class SlotCurves:
 
     def of(self, segment: Segment, taus: FloatArray) -> FloatArray:
         """The normalised curves (one row each) of ``segment`` at normalised instants ``taus``."""
-        return self.normalised(*_loads(segment, taus))
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            return self.normalised(*_loads(segment, taus))
 
     def normalised(
         self, tau1: FloatArray, tau2: FloatArray, d_q1: FloatArray, d_q2: FloatArray
