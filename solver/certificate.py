@@ -7,9 +7,8 @@ keep-out disc the interior extremes are also compared with the band of x they al
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-
-import numpy as np
 
 from solver.joint_limits import XBand
 from solver.polynomial import QuarticPath
@@ -48,25 +47,28 @@ class Certificate:
 
 def certify(path: QuarticPath, band: XBand = _FULL) -> Certificate:
     """Exact extremes of x over [w_in, w_fin] for the quartic ``path``, checked against ``band``
-    (docs/method.md fact 8; the full band [−1, 1] is the plain restriction |x| <= 1)."""
-    crit = path.critical_points()
-    omegas = np.concatenate(([0.0, path.h], crit))
-    xs = np.asarray(path.x(omegas)[0], dtype=float)
-    i_min, i_max = int(np.argmin(xs)), int(np.argmax(xs))
-    x_min, x_max = float(xs[i_min]), float(xs[i_max])
-    interior = np.abs(xs[2:]) if crit.size else np.zeros(0)
-    ends = np.abs(xs[:2])
-    worst = max(float(interior.max()) if interior.size else 0.0, float(ends.max()))
-    satisfied = bool(np.all(np.isfinite(xs))) and (interior.size == 0 or float(interior.max()) < 1.0)
+    (docs/method.md fact 8; the full band [−1, 1] is the plain restriction |x| <= 1). At most four
+    points: plain floats (the same numbers as arrays, without their overhead)."""
+    omegas = [0.0, path.h, *path.critical_points().tolist()]
+    xs = [float(path.x(w)[0]) for w in omegas]
+    nan = [i for i, x in enumerate(xs) if math.isnan(x)]
+    if nan:  # as numpy's argmin and max: the first NaN
+        i_min = i_max = nan[0]
+    else:
+        i_min = min(range(len(xs)), key=xs.__getitem__)
+        i_max = max(range(len(xs)), key=xs.__getitem__)
+    interior = [abs(x) for x in xs[2:]]
+    worst = math.nan if nan else max(max(interior, default=0.0), abs(xs[0]), abs(xs[1]))
+    satisfied = all(math.isfinite(x) for x in xs) and (not interior or max(interior) < 1.0)
     excess = 0.0
-    if not band.is_full and crit.size:
-        excess = band.excess(float(np.min(xs[2:])), float(np.max(xs[2:])))
+    if not band.is_full and interior:
+        excess = band.excess(min(xs[2:]), max(xs[2:]))
         satisfied = satisfied and excess <= BAND_TOL
     return Certificate(
-        x_min=x_min,
-        x_max=x_max,
-        w_at_min=path.w_in + float(omegas[i_min]),
-        w_at_max=path.w_in + float(omegas[i_max]),
+        x_min=xs[i_min],
+        x_max=xs[i_max],
+        w_at_min=path.w_in + omegas[i_min],
+        w_at_max=path.w_in + omegas[i_max],
         exact=True,
         satisfied=satisfied and worst <= 1.0 + SINGULAR_TOL,
         margin=1.0 - worst,

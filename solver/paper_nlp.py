@@ -88,14 +88,15 @@ class PaperNlp:
         g += [t - z[2] for t in peaks] + limit_rows
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
-        # a solve takes ~10 iterations of ~0.1 ms: the deadline is looked at every 4th
+        # a solve takes ~6-10 iterations of ~0.4 ms: the deadline is looked at every 4th (a look costs
+        # ~0.05 ms; the θ0_fin-fixed solve, ~6 iterations, every 8th)
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
         options = settings.ipopt_options()
         if key.exact:
             options = slot_options(options, scanned=not key.x_slots)
         if key.exact and not key.x_slots:  # θ0_fin fixed: a parameter, not a variable
             theta = {"x": ca.vertcat(z[0], z[2]), "p": ca.vertcat(p, z[1]), "f": obj, "g": gg}
-            self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=4)
+            self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=8)
         else:
             self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, options, check_every=4)
         # the uniform-node stage of a peak objective only locates the peaks (solve_stages); the
