@@ -18,6 +18,7 @@ from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.joint_limits import XBand
 from solver.nlp import (
+    LIMIT_SAFETY,
     Run,
     balanced_duration,
     expired,
@@ -33,7 +34,7 @@ from solver.nlp_step import (
     ranges_broken,
     x_window,
 )
-from solver.objectives import criterion
+from solver.objectives import NlpRefs, criterion
 from solver.paper_nlp import PaperStructure, paper_nlp, solver_builds
 from solver.polynomial import QuarticPath
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
@@ -43,6 +44,7 @@ from solver.single_step import SingleStepProblem
 from solver.slot_rows import X_SLOTS, slot_count
 from solver.step_rescue import into_exact_interval, range_miss, scalar_search
 from solver.step_slots import SlotCurves, XSlots, solve_slots
+from solver.window_scan import WindowScan, window_start
 
 FloatArray = np.ndarray[Any, np.dtype[np.float64]]
 
@@ -91,21 +93,35 @@ def optimise_single_step(
     With θ0_fin fixed, no q1 range and ``b4_range`` (the exact b4 interval of the problem, with its
     band) given, b4 is boxed instead in the exact interval that keeps x ``settings.margin`` inside the
     band, as the x rows do (no rows for x), and the torque and rate rows are imposed at a few instants
-    only, verified on the dense grid (:func:`solver.step_slots.solve_slots`).
+    only, verified on the dense grid (:func:`solver.step_slots.solve_slots`). With a window (and no q1
+    range or given b4) the same NLP has rows for x at its extremes instead of the box, and starts at
+    the best point of a 2-D scan of the polygon of (b4, θ0_fin) (:func:`solver.window_scan.window_start`).
     """
     # the active-set NLP (solver.step_slots) unless a q1 range or a given b4: with θ0_fin fixed, b4 is
     # boxed in the exact interval that keeps x ``margin`` inside the band; with a window, x has rows at
-    # its extremes, and the scan runs over that interval at the start's θ0_fin
+    # its extremes, and the 2-D scan of the polygon gives the start (the NLP's own 1-D scan is skipped)
     shrunk = XBand(*x_window(problem, settings.margin))
+    if window is None:
+        t_lo = t_hi = problem.goal.theta0
+    else:
+        lo = theta_range.lo if theta_range is not None else window.lo
+        hi = theta_range.hi if theta_range is not None else window.hi
+        t_lo, t_hi = max(window.lo, lo), min(window.hi, hi)
+        if t_hi < t_lo:  # a window narrower than the LP's tolerance (down to a single attitude)
+            t_lo = t_hi = min(max(0.5 * (t_lo + t_hi), window.lo), window.hi)
     box = None
     if fixed_b4 is None and limits.q1 is None:
         if window is None and b4_range is not None and b4_range.hi > b4_range.lo:
             if math.isfinite(b4_range.lo) and math.isfinite(b4_range.hi):
                 inside = 0.5 * (b4_range.lo + b4_range.hi)
                 box = problem.exact_b4_interval(problem.goal.theta0, inside=inside, band=shrunk)
-        elif window is not None and math.isfinite(start_point[1]) and WINDOW_SLOTS:
-            box = problem.exact_b4_interval(start_point[1], band=shrunk)
     exact = box is not None and math.isfinite(box.lo) and math.isfinite(box.hi) and box.hi > box.lo
+    # with a window: the 2-D scan of (b4, θ0_fin) over the polygon starts the NLP (solver.window_scan)
+    windowed = (
+        window is not None and fixed_b4 is None and limits.q1 is None and WINDOW_SLOTS
+        and math.isfinite(t_lo) and math.isfinite(t_hi)
+    )  # fmt: skip
+    exact = exact or windowed
     odd_grid = settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1
     key = PaperStructure(
         objective=Objective.MIN_PEAK_TORQUE if objective is Objective.FIXED_B4 else objective,
@@ -153,14 +169,6 @@ def optimise_single_step(
                 out[flags : flags + len(values)] = np.asarray(values, dtype=float).tolist()
         return out
 
-    if window is None:
-        t_lo = t_hi = problem.goal.theta0
-    else:
-        lo = theta_range.lo if theta_range is not None else window.lo
-        hi = theta_range.hi if theta_range is not None else window.hi
-        t_lo, t_hi = max(window.lo, lo), min(window.hi, hi)
-        if t_hi < t_lo:  # a window narrower than the LP's tolerance (down to a single attitude)
-            t_lo = t_hi = min(max(0.5 * (t_lo + t_hi), window.lo), window.hi)
     z_fix = None if fixed_b4 is None else fixed_b4 / b4_scale
     lbx = [-ca.inf if z_fix is None else z_fix, t_lo, 0.0]
     ubx = [ca.inf if z_fix is None else z_fix, t_hi, ca.inf]
@@ -179,6 +187,15 @@ def optimise_single_step(
         )
         t_nlp = balanced_duration(duration, p0)
     start_z = list(z0)
+    if windowed:
+        safe = 1.0 - LIMIT_SAFETY
+        refs = NlpRefs(tref, (tref[0] * safe, tref[1] * safe), (rlim[0] * safe, rlim[1] * safe))
+        scanned = window_start(
+            problem, (t_lo, t_hi), shrunk,
+            WindowScan(criterion(key.objective), refs, key.torque_limits, key.rate_limits, t_nlp),
+        )  # fmt: skip
+        if scanned is not None:
+            start_z = [scanned[0] / b4_scale, scanned[1], 0.0]
 
     def epigraph(x0: list[float], p: list[float]) -> list[float]:
         if exact and not peak_objective:  # P is not used: held at 0
@@ -207,9 +224,10 @@ def optimise_single_step(
         return not ranges_broken(problem, limits, problem.segment(b4, theta0_final, 1.0), cert)
 
     if exact:
-        assert box is not None and nlp.rows is not None
-        scan_box = (box.lo / b4_scale, box.hi / b4_scale)
-        if window is None:
+        assert nlp.rows is not None
+        scan_box = (0.0, 0.0)
+        if box is not None and window is None:
+            scan_box = (box.lo / b4_scale, box.hi / b4_scale)
             lbx[0], ubx[0] = scan_box
         rows = peak_objective or limited
 
@@ -218,7 +236,8 @@ def optimise_single_step(
 
         x_slots = XSlots(path_of, shrunk) if key.x_slots else None
         z = solve_slots(
-            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box, scan=nlp.scan,
+            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box,
+            scan=None if windowed else nlp.scan,
             segment=lambda z: problem.segment(b4_of(z), min(max(float(z[1]), t_lo), t_hi), t_nlp),
             rows=nlp.rows, curves=SlotCurves(tref, rlim, key.rate_limits) if rows else None,
             x_slots=x_slots, epigraph=epigraph, bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},

@@ -36,8 +36,10 @@ CURVES = 4
 #: Peak slots per curve, and plain (uniform) slots after them.
 PER_CURVE = 4
 PLAIN = 6
-#: Slots of normalised ω for the rows of x = cos q2 when θ0_fin is free.
-X_SLOTS = 6
+#: Slots of normalised ω for the rows of x = cos q2 when θ0_fin is free. x is a cubic in ω: one
+#: interior maximum and one minimum at most, each on a slot it owns (bench/plan_latency.py's window
+#: row: 2 slots instead of 6 leave the iterations as they are and take ~15% off each one).
+X_SLOTS = 2
 #: Half-width of the parabola a peak slot fits (normalised time), and the farthest its vertex counts
 #: (saturated smoothly beyond).
 SPAN = 2e-3

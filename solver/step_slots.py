@@ -28,6 +28,7 @@ from solver.joint_limits import XBand
 from solver.nlp import Nlp, Run
 from solver.polynomial import QuarticPath
 from solver.segments import PEAK_GRID, QuarticSegment, Segment
+from solver.slot_bias import overstated
 from solver.slot_rows import PER_CURVE, PLAIN, X_SLOTS, curve_count
 
 __all__ = ["DENSE", "ROUNDS", "SCAN", "SLOT_TOL", "SlotCurves", "XSlots", "solve_slots"]
@@ -57,7 +58,7 @@ _DENSE_T = np.linspace(0.0, 1.0, DENSE)
 _PLACE_T = np.linspace(0.0, 1.0, 201)
 _PLAIN_T = (np.arange(PLAIN) + 0.5) / PLAIN
 _COARSE_T = np.linspace(0.0, 1.0, 2 * PER_CURVE + 3)[1:-1]
-_X_COARSE = np.linspace(0.0, 1.0, X_SLOTS + 1)[1:]
+_X_COARSE = np.linspace(0.0, 1.0, X_SLOTS + 2)[1:-1]
 
 #: Peak slots (curve after curve) and their flags: 1.0 where a slot is on its curve's maximum.
 Slots = tuple[FloatArray, FloatArray]
@@ -263,8 +264,9 @@ def solve_slots(
     """The active-set loop: scan the ``box`` of z[0] (b4) from ``start`` (:func:`_scan`), solve with
     the peak slots of the scan's best point, then while the optimum's curves peak higher than its rows
     say (or x leaves its window between its slots), move the slots onto the optimum's maxima (x's
-    extremes; :func:`_keep`) and solve again from it, at most :data:`ROUNDS` solves; without
-    ``curves`` (no torque rows: the integral objective without limits) only x is checked.
+    extremes; :func:`_keep`) and solve again from it, at most :data:`ROUNDS` solves; with ``x_slots``
+    (θ0_fin free) also while a binding row misstates its maximum (:func:`solver.slot_bias.overstated`);
+    without ``curves`` (no torque rows: the integral objective without limits) only x is checked.
 
     ``segment(z)`` is the step of the NLP point z at the NLP's duration, ``rows(z, p)`` the NLP's
     values of the curves' squares at every slot (:func:`solver.slot_rows.peak_squares`),
@@ -288,7 +290,8 @@ def solve_slots(
     kept = kept_at(z)
     x_at = None if x_slots is None else x_slots.at(z)
     for _round in range(ROUNDS):
-        p = packed(_slots(kept), x_at)
+        slots = _slots(kept)
+        p = packed(slots, x_at)
         with nlp.lock:
             solve = run.add(nlp.solve(deadline, x0=epigraph(z.tolist(), p), p=p, **bounds))
         z = solve.x
@@ -299,7 +302,11 @@ def solve_slots(
             x_at = x_slots.at(z)
         missed = False
         if curves is not None:
-            missed, maxima = _missed(curves, segment(z), np.asarray(rows(z, p), dtype=float))
+            said = np.asarray(rows(z, p), dtype=float)
+            missed, maxima = _missed(curves, segment(z), said)
+            if not missed and x_slots is not None:  # θ0_fin free: a binding row above its maximum
+                refs = np.asarray([*curves.torque_ref, *curves.rate_ref])
+                missed = overstated(curves.of, refs, segment(z), said, slots, maxima)
             if missed:
                 kept = _keep(kept, maxima, n_curves)
         if not (missed or x_missed):

@@ -1,0 +1,179 @@
+"""The start of the active-set NLP when θ0_fin is free in a window: a 2-D scan of (b4, θ0_fin).
+
+x = cos q2 is affine in (b4, θ0_fin) at every ω (docs/method.md fact 1), so the steps that keep x in
+the band make a convex polygon, and at each θ0_fin its b4 are an interval, here found from the affine
+rows on a grid of ω (a few numpy operations, not the exact tangency roots). The scan maps the polygon
+onto the unit square (θ0_fin across the window, b4 as the fraction of its interval at that θ0_fin),
+evaluates the NLP's own terms (the criterion's peak and limit terms, from the curves' squared peaks on
+a time grid, each refined by the parabola through its largest node) at a grid of points at once, and
+zooms onto the best one, level after level (:data:`LEVELS`). The window's optimum lies on an end of
+it in 60 of the 102 bench requests (bench/plan_latency.py's window row), so the lines are clipped to
+the window, not kept inside it: the first level has both ends, and an end stays a line while the best
+point lies on it.
+
+The NLP then starts there with its slots on that point's maxima, which are near the optimum's, so
+that one solve usually suffices (:func:`solver.step_slots.solve_slots`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from solver.dynamics import arm_loads, base_acceleration, elbow_rates, joint_torques
+from solver.joint_limits import XBand
+from solver.objectives import Criterion, NlpRefs
+from solver.polynomial import quintic
+from solver.single_step import SingleStepProblem
+
+__all__ = ["LEVELS", "WindowScan", "window_start"]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Per level: θ0_fin lines, b4 fractions and instants of the time grid (each level zooms onto the
+#: best point so far; the later ones rank close points, on a finer grid).
+LEVELS = ((9, 9, 41), (9, 9, 41), (9, 9, 61), (9, 9, 61))
+#: Points of ω on which the b4 interval of each θ0_fin line is found (x affine there).
+OMEGA_GRID = 81
+#: The fractions of the b4 interval stay this far from its ends (the grid's interval is approximate).
+EDGE = 1e-3
+
+_OMEGA_T = np.linspace(0.0, 1.0, OMEGA_GRID)[1:-1]
+
+
+@dataclass(frozen=True)
+class WindowScan:
+    """What the scan evaluates: the NLP's ``criterion`` with its references ``refs`` (limits already
+    tightened), which limits have rows, and the duration [s] the NLP is solved at."""
+
+    criterion: Criterion
+    refs: NlpRefs
+    torque_limits: bool
+    rate_limits: bool
+    duration: float
+
+
+def _b4_intervals(
+    band: XBand, thetas: FloatArray, affine: tuple[FloatArray, ...]
+) -> tuple[FloatArray, FloatArray]:
+    """(lo, hi) of b4 at each θ0_fin of ``thetas`` from x = A b4 + B θ0_fin + C in ``band`` at the ω
+    grid's nodes (empty where lo > hi)."""
+    a, b, c = affine
+    rest = b[None, :] * thetas[:, None] + c[None, :]
+    use = np.abs(a) > 1e-12 * (float(np.max(np.abs(a))) or 1.0)
+    a_u, rest_u = a[use][None, :], rest[:, use]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        to_hi, to_lo = (band.hi - rest_u) / a_u, (band.lo - rest_u) / a_u
+    upper = np.where(a_u > 0.0, to_hi, to_lo)
+    lower = np.where(a_u > 0.0, to_lo, to_hi)
+    return np.max(lower, axis=1, initial=-np.inf), np.min(upper, axis=1, initial=np.inf)
+
+
+class _Curves:
+    """The quartic's coefficients as affine functions of (b4, θ0_fin) and the time grid's quintic: the
+    squared curves of many points (b4, θ0_fin) at once."""
+
+    def __init__(self, problem: SingleStepProblem, scan: WindowScan, instants: int) -> None:
+        self.problem, self.scan = problem, scan
+        self.times = np.linspace(0.0, 1.0, instants)
+        s, ds, dds = quintic(self.times)
+        base = np.asarray(problem.path(0.0, 0.0).shifted)
+        self.base = base[:3]
+        self.d_b4 = (np.asarray(problem.path(1.0, 0.0).shifted) - base)[:3]
+        self.d_theta = (np.asarray(problem.path(0.0, 1.0).shifted) - base)[:3]
+        self.c1 = float(base[3])
+        h, t = problem.h, scan.duration
+        self.omega = h * s[None, :]
+        self.d_omega, self.dd_omega = h * ds[None, :] / t, h * dds[None, :] / t**2
+
+    def terms(self, b4: FloatArray, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(objective, largest limit term) of the points (b4, θ0_fin), as the NLP's merit states them,
+        from the curves' squares on the time grid (peak squares refined by a parabola at the largest
+        node; ∫(τ1² + τ2²) dt by the trapezoid rule for an integral criterion)."""
+        coef = self.base + b4[:, None] * self.d_b4 + theta[:, None] * self.d_theta
+        q4, q3, q2 = coef[:, 0:1], coef[:, 1:2], coef[:, 2:3]
+        k, omega, scan = self.problem.k, self.omega, self.scan
+        scale = 1.0 / (2.0 * k.alpha3)
+        x = (-(self.c1 + omega * (2.0 * q2 + omega * (3.0 * q3 + omega * 4.0 * q4))) - k.alpha1) * scale
+        dx = -(2.0 * q2 + omega * (6.0 * q3 + omega * 12.0 * q4)) * scale
+        ddx = -(6.0 * q3 + omega * 24.0 * q4) * scale
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            c2 = np.clip(x, -1.0, 1.0)
+            s2 = self.problem.sigma * np.sqrt(np.maximum(0.0, 1.0 - c2 * c2))
+            d_q2, dd_q2 = elbow_rates(c2, dx, ddx, s2, self.d_omega, self.dd_omega)
+            if scan.rate_limits:
+                _, tau1, tau2, d_q1 = arm_loads(k, c2, s2, self.d_omega, self.dd_omega, d_q2, dd_q2)
+                curves = np.stack((tau1, tau2, d_q1, d_q2))
+            else:  # the rates carry no rows
+                dd_theta0 = base_acceleration(k, c2, s2, self.d_omega, self.dd_omega, d_q2, dd_q2)
+                tau1, tau2 = joint_torques(
+                    k, c2, s2, dd_theta0, self.d_omega, self.dd_omega, self.dd_omega + dd_q2
+                )
+                curves = np.stack((tau1, tau2))
+            squares = curves * curves
+            peaks = list(_peak(squares))
+            tau, rates = peaks[:2], peaks[2:] if scan.rate_limits else [peaks[0] * 0.0] * 2
+            crit, refs = scan.criterion, scan.refs
+            if crit.epigraph:
+                obj = np.max(np.asarray(crit.squared_peak_terms(tau, rates, refs, scan.rate_limits)), axis=0)
+            else:
+                obj = scan.duration * np.trapezoid(squares[0] + squares[1], self.times, axis=1)
+            limit = crit.squared_limit_terms(tau, rates, refs, scan.torque_limits, scan.rate_limits)
+            viol = np.max(np.asarray(limit), axis=0) if limit else np.full(b4.shape, -1.0)
+        return np.asarray(obj, dtype=float), np.asarray(viol, dtype=float)
+
+
+def _peak(sq: FloatArray) -> FloatArray:
+    """Along the last axis, the largest value, raised to the vertex of the parabola through it and its
+    neighbours."""
+    i = np.clip(sq.argmax(axis=-1), 1, sq.shape[-1] - 2)[..., None]
+    lo = np.take_along_axis(sq, i - 1, axis=-1)[..., 0]
+    mid = np.take_along_axis(sq, i, axis=-1)[..., 0]
+    hi = np.take_along_axis(sq, i + 1, axis=-1)[..., 0]
+    bend = np.maximum(2.0 * mid - lo - hi, 1e-300)
+    rise = np.minimum((hi - lo) ** 2 / (8.0 * bend), mid)
+    return np.asarray(np.maximum(sq.max(axis=-1), mid + rise), dtype=float)
+
+
+def window_start(
+    problem: SingleStepProblem, thetas: tuple[float, float], band: XBand, scan: WindowScan
+) -> tuple[float, float] | None:
+    """The best (b4, θ0_fin) of the scan over θ0_fin in ``thetas`` and b4 keeping x in ``band`` (on the
+    ω grid): the least objective among the points within the limits, else the least violation; None
+    when no θ0_fin line has a b4 interval."""
+    t_lo, t_hi = thetas
+    affine = problem.x_affine(problem.h * _OMEGA_T)
+    curves = {n: _Curves(problem, scan, n) for n in {level[2] for level in LEVELS}}
+    best: tuple[float, float, float] | None = None  # (θ0_fin, fraction, b4)
+    t_step, f_step = 0.5 * (t_hi - t_lo), 0.5
+    t_mid, f_mid = 0.5 * (t_lo + t_hi), 0.5
+    for n_theta, n_frac, instants in LEVELS:
+        ts = np.unique(np.clip(np.linspace(t_mid - t_step, t_mid + t_step, n_theta), t_lo, t_hi))
+        fs = np.clip(np.linspace(f_mid - f_step, f_mid + f_step, n_frac + 2)[1:-1], EDGE, 1.0 - EDGE)
+        lo, hi = _b4_intervals(band, ts, affine)
+        ok_line = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
+        if not np.any(ok_line):
+            if best is None:
+                return None
+            break
+        ts, lo, hi = ts[ok_line], lo[ok_line], hi[ok_line]
+        theta = np.repeat(ts, fs.size)
+        frac = np.tile(fs, ts.size)
+        b4 = np.repeat(lo, fs.size) + frac * np.repeat(hi - lo, fs.size)
+        obj, viol = curves[instants].terms(b4, theta)
+        ok = np.isfinite(obj) & (viol <= 0.0)
+        finite = np.isfinite(viol)
+        if np.any(ok):
+            j = int(np.flatnonzero(ok)[np.argmin(obj[ok])])
+        elif np.any(finite):
+            j = int(np.flatnonzero(finite)[np.argmin(viol[finite])])
+        else:
+            break
+        best = (float(theta[j]), float(frac[j]), float(b4[j]))
+        t_mid, f_mid = best[0], best[1]
+        t_step, f_step = 2.0 * t_step / (n_theta - 1), 2.0 * f_step / (n_frac + 1)
+    if best is None:
+        return None
+    return best[2], best[0]
