@@ -17,18 +17,24 @@ that one solve usually suffices (:func:`solver.step_slots.solve_slots`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
+from solver.bounds import Interval
 from solver.dynamics import arm_loads, base_acceleration, elbow_rates, joint_torques
+from solver.feasibility import SingleStepRange
 from solver.joint_limits import XBand
 from solver.objectives import Criterion, NlpRefs
 from solver.polynomial import quintic
+from solver.problem import AttitudeWindow
+from solver.result import PlanStatus
 from solver.single_step import SingleStepProblem
+from solver.theta_range import EndKind, theta0_range_ends
 
-__all__ = ["LEVELS", "WindowScan", "window_start"]
+__all__ = ["LEVELS", "WindowScan", "window_map", "window_start"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -177,3 +183,26 @@ def window_start(
     if best is None:
         return None
     return best[2], best[0]
+
+
+def window_map(problem: SingleStepProblem, window: AttitudeWindow) -> SingleStepRange | None:
+    """The feasibility map of a plan with θ0_fin in ``window``, without the LP: the exact θ0_fin range
+    in closed form (the strip of docs/method.md fact 9, both ends confirmed by the exact certificate),
+    clipped to the window, and a centre inside the polygon (the middle of that range, and there the
+    middle of the b4 interval of the ω grid), the NLP's start should the scan find none. None, for the
+    LP's map to answer, when the step is singular or degenerate, an end is not the strip's or the
+    window's, or the window misses the range."""
+    if not problem.structure().ok or problem.degenerate or problem.singular_start or problem.singular_end:
+        return None
+    ends = theta0_range_ends(problem, Interval(0.0, 0.0), Interval(window.lo, window.hi))
+    if any(end.kind not in (EndKind.STRIP, EndKind.WINDOW) for end in ends):
+        return None
+    t_range = Interval(ends[0].theta0_final, ends[1].theta0_final)
+    if not (math.isfinite(t_range.lo) and math.isfinite(t_range.hi) and t_range.lo <= t_range.hi):
+        return None
+    middle = 0.5 * (t_range.lo + t_range.hi)
+    affine = problem.x_affine(problem.h * _OMEGA_T)
+    lo, hi = (float(v[0]) for v in _b4_intervals(problem.band, np.asarray([middle]), affine))
+    if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+        return None
+    return SingleStepRange(True, PlanStatus.OK, "", t_range, None, (0.5 * (lo + hi), middle))

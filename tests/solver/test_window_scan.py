@@ -1,5 +1,5 @@
 """θ0_fin free in a window: the 2-D scan's start (solver/window_scan.py) and the binding rows' check
-(solver/slot_bias.py), through ``solver.plan``.
+(solver/slot_bias.py), through ``solver.plan``; the window's map without the LP against the LP's.
 
 Reference: the test's own nested search over the polygon of single steps, each step measured by the core
 (``Trajectory.peaks``, the grid the plan reports its peaks on, or ``shortest_duration``): at each θ0_fin
@@ -28,7 +28,10 @@ from solver import (
     SingleStepProblem,
     resolve_endpoints,
 )
+from solver.feasibility import single_step_range
+from solver.problem import SolverSettings
 from solver.segments import Trajectory
+from solver.window_scan import window_map
 from tests.paper_cases import TABLE1
 
 DURATION = 10.0
@@ -142,3 +145,32 @@ def test_a_binding_joint_rate_limit_holds_in_a_window() -> None:
     limited = _checked(result, window)
     assert limited.peak_joint_rate[0] <= rate * (1.0 + 1e-9)
     assert max(limited.peak_torque) > max(free.peak_torque) * (1.0 + 1e-3)
+
+
+@pytest.mark.parametrize("case", _requests(6, seed=23), ids=lambda c: f"{c[1].theta0:.4f}")
+def test_the_window_map_is_the_lp_maps_range_with_a_centre_inside(
+    case: tuple[JointConfig, JointConfig],
+) -> None:
+    s, g = resolve_endpoints(TABLE1, *case)
+    prob = SingleStepProblem(TABLE1, s, g)
+    # a window across one end of the reachable range and one inside it
+    reach = single_step_range(TABLE1, s, g, AttitudeWindow.free(), SolverSettings()).theta0_final_range
+    assert reach is not None
+    for window in (AttitudeWindow(reach.hi - 0.05, reach.hi + 0.05), _window(g)):
+        quick = window_map(prob, window)
+        lp = single_step_range(TABLE1, s, g, window, SolverSettings())
+        assert quick is not None and quick.feasible and lp.theta0_final_range is not None
+        assert quick.theta0_final_range is not None and quick.centre is not None
+        assert quick.theta0_final_range.lo == pytest.approx(lp.theta0_final_range.lo, abs=1e-12)
+        assert quick.theta0_final_range.hi == pytest.approx(lp.theta0_final_range.hi, abs=1e-12)
+        b4, theta = quick.centre
+        assert window.lo <= theta <= window.hi
+        assert prob.certificate(b4, theta).satisfied
+
+
+def test_a_window_beyond_the_reach_is_left_to_the_lp_map() -> None:
+    start, goal = resolve_endpoints(TABLE1, *_requests(1, seed=24)[0])
+    prob = SingleStepProblem(TABLE1, start, goal)
+    reach = single_step_range(TABLE1, start, goal, AttitudeWindow.free(), SolverSettings()).theta0_final_range
+    assert reach is not None
+    assert window_map(prob, AttitudeWindow(reach.hi + 0.01, reach.hi + 0.2)) is None
