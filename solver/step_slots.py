@@ -106,8 +106,9 @@ class XSlots:
         path = self.path(z)
         crit = [float(w) for w in path.critical_points()][:X_SLOTS]
         xis = [w / path.h for w in crit]
-        bends = [float(np.asarray(path.x(np.asarray([w]))[2]).ravel()[0]) for w in crit]
-        xis = _padded(xis, _X_COARSE, X_SLOTS)
+        cubic = path.x_polynomial()  # x'' = 6 a ω + 2 b
+        bends = [6.0 * float(cubic[0]) * w + 2.0 * float(cubic[1]) for w in crit]
+        xis = _padded(xis, _X_COARSE, X_SLOTS) if len(xis) < X_SLOTS else xis
         own = np.zeros(2 * X_SLOTS)
         for i, bend in enumerate(bends):
             own[i if bend < 0.0 else X_SLOTS + i] = 1.0

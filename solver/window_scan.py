@@ -61,20 +61,27 @@ class WindowScan:
     duration: float
 
 
-def _b4_intervals(
-    band: XBand, thetas: FloatArray, affine: tuple[FloatArray, ...]
-) -> tuple[FloatArray, FloatArray]:
-    """(lo, hi) of b4 at each θ0_fin of ``thetas`` from x = A b4 + B θ0_fin + C in ``band`` at the ω
-    grid's nodes (empty where lo > hi)."""
-    a, b, c = affine
-    rest = b[None, :] * thetas[:, None] + c[None, :]
-    use = np.abs(a) > 1e-12 * (float(np.max(np.abs(a))) or 1.0)
-    a_u, rest_u = a[use][None, :], rest[:, use]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        to_hi, to_lo = (band.hi - rest_u) / a_u, (band.lo - rest_u) / a_u
-    upper = np.where(a_u > 0.0, to_hi, to_lo)
-    lower = np.where(a_u > 0.0, to_lo, to_hi)
-    return np.max(lower, axis=1, initial=-np.inf), np.min(upper, axis=1, initial=np.inf)
+class _Intervals:
+    """The b4 interval at any θ0_fin from x = A b4 + B θ0_fin + C in ``band`` at the ω grid's nodes
+    (where A is not ~0: the ends of the segment, where x is fixed, bound nothing)."""
+
+    def __init__(self, problem: SingleStepProblem, band: XBand) -> None:
+        a, b, c = problem.x_affine(problem.h * _OMEGA_T)
+        use = np.abs(a) > 1e-12 * (float(np.max(np.abs(a))) or 1.0)
+        a, b, c = a[use], b[use], c[use]
+        rising = a > 0.0
+        # b4 >= (x_lo − B θ − C)/A where A > 0, (x_hi − B θ − C)/A where A < 0; <= the other one
+        self.inv = 1.0 / a
+        self.b, self.c = b, c
+        self.low_x = np.where(rising, band.lo, band.hi)
+        self.high_x = np.where(rising, band.hi, band.lo)
+
+    def at(self, thetas: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(lo, hi) of b4 at each θ0_fin of ``thetas`` (empty where lo > hi)."""
+        rest = thetas[:, None] * self.b + self.c
+        lower = (self.low_x - rest) * self.inv
+        upper = (self.high_x - rest) * self.inv
+        return lower.max(axis=1, initial=-np.inf), upper.min(axis=1, initial=np.inf)
 
 
 class _Curves:
@@ -132,15 +139,16 @@ class _Curves:
 
 
 def _peak(sq: FloatArray) -> FloatArray:
-    """Along the last axis, the largest value, raised to the vertex of the parabola through it and its
-    neighbours."""
-    i = np.clip(sq.argmax(axis=-1), 1, sq.shape[-1] - 2)[..., None]
-    lo = np.take_along_axis(sq, i - 1, axis=-1)[..., 0]
-    mid = np.take_along_axis(sq, i, axis=-1)[..., 0]
-    hi = np.take_along_axis(sq, i + 1, axis=-1)[..., 0]
+    """Per curve and point (the first two axes), the largest value over the instants (the last axis),
+    raised to the vertex of the parabola through it and its neighbours."""
+    flat = sq.reshape(-1, sq.shape[-1])
+    rows = np.arange(flat.shape[0])
+    i = flat.argmax(axis=1).clip(1, flat.shape[1] - 2)
+    lo, mid, hi = flat[rows, i - 1], flat[rows, i], flat[rows, i + 1]
     bend = np.maximum(2.0 * mid - lo - hi, 1e-300)
     rise = np.minimum((hi - lo) ** 2 / (8.0 * bend), mid)
-    return np.asarray(np.maximum(sq.max(axis=-1), mid + rise), dtype=float)
+    top = np.maximum(flat.max(axis=1), mid + rise)
+    return np.asarray(top.reshape(sq.shape[:-1]), dtype=float)
 
 
 def window_start(
@@ -150,7 +158,7 @@ def window_start(
     ω grid): the least objective among the points within the limits, else the least violation; None
     when no θ0_fin line has a b4 interval."""
     t_lo, t_hi = thetas
-    affine = problem.x_affine(problem.h * _OMEGA_T)
+    intervals = _Intervals(problem, band)
     curves = {n: _Curves(problem, scan, n) for n in {level[2] for level in LEVELS}}
     best: tuple[float, float, float] | None = None  # (θ0_fin, fraction, b4)
     t_step, f_step = 0.5 * (t_hi - t_lo), 0.5
@@ -158,7 +166,7 @@ def window_start(
     for n_theta, n_frac, instants in LEVELS:
         ts = np.unique(np.clip(np.linspace(t_mid - t_step, t_mid + t_step, n_theta), t_lo, t_hi))
         fs = np.clip(np.linspace(f_mid - f_step, f_mid + f_step, n_frac + 2)[1:-1], EDGE, 1.0 - EDGE)
-        lo, hi = _b4_intervals(band, ts, affine)
+        lo, hi = intervals.at(ts)
         ok_line = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
         if not np.any(ok_line):
             if best is None:
@@ -201,8 +209,7 @@ def window_map(problem: SingleStepProblem, window: AttitudeWindow) -> SingleStep
     if not (math.isfinite(t_range.lo) and math.isfinite(t_range.hi) and t_range.lo <= t_range.hi):
         return None
     middle = 0.5 * (t_range.lo + t_range.hi)
-    affine = problem.x_affine(problem.h * _OMEGA_T)
-    lo, hi = (float(v[0]) for v in _b4_intervals(problem.band, np.asarray([middle]), affine))
+    lo, hi = (float(v[0]) for v in _Intervals(problem, problem.band).at(np.asarray([middle])))
     if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
         return None
     return SingleStepRange(True, PlanStatus.OK, "", t_range, None, (0.5 * (lo + hi), middle))
