@@ -40,7 +40,7 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Per level: θ0_fin lines, b4 fractions and instants of the time grid (each level zooms onto the
 #: best point so far; the later ones rank close points, on a finer grid).
-LEVELS = ((9, 9, 41), (9, 9, 41), (9, 9, 61), (9, 9, 61))
+LEVELS = ((9, 9, 31), (9, 9, 31), (9, 9, 41), (9, 9, 61))
 #: Points of ω on which the b4 interval of each θ0_fin line is found (x affine there).
 OMEGA_GRID = 81
 #: The fractions of the b4 interval stay this far from its ends (the grid's interval is approximate).
