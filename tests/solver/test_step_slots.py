@@ -19,6 +19,7 @@ from solver import JointConfig, Limits, Method, Objective, SingleStepProblem, re
 from solver.segments import Trajectory
 from solver.slot_rows import PER_CURVE, REACH, peak_squares, slot_count
 from tests.paper_cases import TABLE1
+from tests.solver.step_requests import random_steps
 
 DURATION = 10.0
 
@@ -76,24 +77,6 @@ def _scan_best(start: JointConfig, goal: JointConfig, limits: Limits | None = No
     return min(float(costs[i]), float(found.fun))
 
 
-def _requests(n: int, seed: int) -> list[tuple[JointConfig, JointConfig]]:
-    """Seeded random single-step requests on Table 1 (q2 away from 0 and π, on one elbow branch; θ0_fin
-    inside the single-step range, at 30-70% of it)."""
-    rng = np.random.default_rng(seed)
-    out: list[tuple[JointConfig, JointConfig]] = []
-    while len(out) < n:
-        theta0, t1, t1g = rng.uniform(-1.0, 1.0), rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)
-        q2, q2g = np.copysign(rng.uniform(0.2, 2.9, size=2), rng.choice([-1.0, 1.0]))
-        start, goal = JointConfig(theta0, t1, t1 + q2), JointConfig(0.0, t1g, t1g + q2g)
-        free = solver.AttitudeWindow.free()
-        reach = solver.feasibility(TABLE1, start, goal, goal_attitude=free).single_step.theta0_final_range
-        if abs(t1g - t1) < 0.2 or reach is None or not math.isfinite(reach.lo) or reach.hi - reach.lo < 1e-3:
-            continue
-        theta = reach.lo + float(rng.uniform(0.3, 0.7)) * (reach.hi - reach.lo)
-        out.append((start, JointConfig(theta, goal.theta1, goal.theta2)))
-    return out
-
-
 #: A request on which the grid NLP stopped 0.13% above the optimum (4.2637 N m, the optimum 4.2583 N m):
 #: its peaks move far along the b4 interval (found by tests/solver/test_optimise_limits.py's case).
 MOVING_PEAKS = (
@@ -106,7 +89,9 @@ MOVING_PEAKS = (
 )
 
 
-@pytest.mark.parametrize("case", [MOVING_PEAKS, *_requests(8, seed=11)], ids=lambda c: f"{c[1].theta0:.4f}")
+@pytest.mark.parametrize(
+    "case", [MOVING_PEAKS, *random_steps(8, seed=11)], ids=lambda c: f"{c[1].theta0:.4f}"
+)
 def test_min_peak_torque_reaches_the_searched_optimum(case: tuple[JointConfig, JointConfig]) -> None:
     result = solver.plan(*case, duration=DURATION, method=Method.SINGLE_STEP)
     assert result.success and result.plan is not None, result.message
@@ -115,7 +100,7 @@ def test_min_peak_torque_reaches_the_searched_optimum(case: tuple[JointConfig, J
     assert peak <= best * (1.0 + 2e-5), (peak, best)
 
 
-@pytest.mark.parametrize("case", _requests(4, seed=12), ids=lambda c: f"{c[1].theta0:.4f}")
+@pytest.mark.parametrize("case", random_steps(4, seed=12), ids=lambda c: f"{c[1].theta0:.4f}")
 def test_min_time_reaches_the_searched_optimum(case: tuple[JointConfig, JointConfig]) -> None:
     limits = Limits(torque=(5.0, 2.0))
     result = solver.plan(*case, objective=Objective.MIN_TIME, limits=limits, method=Method.SINGLE_STEP)

@@ -33,6 +33,7 @@ from solver.problem import SolverSettings
 from solver.segments import Trajectory
 from solver.window_scan import window_map
 from tests.paper_cases import TABLE1
+from tests.solver.step_requests import random_steps
 
 DURATION = 10.0
 HALF = 0.1  # the window's half-width [rad] (bench/plan_latency.py's window row)
@@ -78,24 +79,6 @@ def _searched(start: JointConfig, goal: JointConfig, window: AttitudeWindow, lim
     return _bounded(at_theta, np.linspace(t_lo + pad, t_hi - pad, 13))
 
 
-def _requests(n: int, seed: int) -> list[tuple[JointConfig, JointConfig]]:
-    """Seeded random single-step requests on Table 1 (q2 away from 0 and π, on one elbow branch; θ0_fin
-    inside the single-step range, at 30-70% of it): the window is θ0_fin ± HALF."""
-    rng = np.random.default_rng(seed)
-    out: list[tuple[JointConfig, JointConfig]] = []
-    while len(out) < n:
-        theta0, t1, t1g = rng.uniform(-1.0, 1.0), rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)
-        q2, q2g = np.copysign(rng.uniform(0.2, 2.9, size=2), rng.choice([-1.0, 1.0]))
-        start, goal = JointConfig(theta0, t1, t1 + q2), JointConfig(0.0, t1g, t1g + q2g)
-        free = solver.AttitudeWindow.free()
-        reach = solver.feasibility(TABLE1, start, goal, goal_attitude=free).single_step.theta0_final_range
-        if abs(t1g - t1) < 0.2 or reach is None or not math.isfinite(reach.lo) or reach.hi - reach.lo < 1e-3:
-            continue
-        theta = reach.lo + float(rng.uniform(0.3, 0.7)) * (reach.hi - reach.lo)
-        out.append((start, JointConfig(theta, goal.theta1, goal.theta2)))
-    return out
-
-
 def _window(goal: JointConfig) -> AttitudeWindow:
     return AttitudeWindow(goal.theta0 - HALF, goal.theta0 + HALF)
 
@@ -108,7 +91,7 @@ def _checked(result: solver.PlanResult, window: AttitudeWindow) -> solver.Plan:
     return plan
 
 
-@pytest.mark.parametrize("case", _requests(5, seed=21), ids=lambda c: f"{c[1].theta0:.4f}")
+@pytest.mark.parametrize("case", random_steps(5, seed=21), ids=lambda c: f"{c[1].theta0:.4f}")
 def test_min_peak_torque_in_a_window_reaches_the_searched_optimum(
     case: tuple[JointConfig, JointConfig],
 ) -> None:
@@ -119,7 +102,7 @@ def test_min_peak_torque_in_a_window_reaches_the_searched_optimum(
     assert max(plan.peak_torque) <= best * (1.0 + 2e-5), (max(plan.peak_torque), best)
 
 
-@pytest.mark.parametrize("case", _requests(2, seed=22), ids=lambda c: f"{c[1].theta0:.4f}")
+@pytest.mark.parametrize("case", random_steps(2, seed=22), ids=lambda c: f"{c[1].theta0:.4f}")
 def test_min_time_in_a_window_reaches_the_searched_optimum(case: tuple[JointConfig, JointConfig]) -> None:
     window, limits = _window(case[1]), Limits(torque=(5.0, 2.0))
     result = solver.plan(
@@ -147,7 +130,7 @@ def test_a_binding_joint_rate_limit_holds_in_a_window() -> None:
     assert max(limited.peak_torque) > max(free.peak_torque) * (1.0 + 1e-3)
 
 
-@pytest.mark.parametrize("case", _requests(6, seed=23), ids=lambda c: f"{c[1].theta0:.4f}")
+@pytest.mark.parametrize("case", random_steps(6, seed=23), ids=lambda c: f"{c[1].theta0:.4f}")
 def test_the_window_map_is_the_lp_maps_range_with_a_centre_inside(
     case: tuple[JointConfig, JointConfig],
 ) -> None:
@@ -169,7 +152,7 @@ def test_the_window_map_is_the_lp_maps_range_with_a_centre_inside(
 
 
 def test_a_window_beyond_the_reach_is_left_to_the_lp_map() -> None:
-    start, goal = resolve_endpoints(TABLE1, *_requests(1, seed=24)[0])
+    start, goal = resolve_endpoints(TABLE1, *random_steps(1, seed=24)[0])
     prob = SingleStepProblem(TABLE1, start, goal)
     reach = single_step_range(TABLE1, start, goal, AttitudeWindow.free(), SolverSettings()).theta0_final_range
     assert reach is not None
