@@ -54,6 +54,10 @@ __all__ = ["QUADRATURE_TOL", "OptimiseOutcome", "optimise_single_step", "peak_gr
 #: The exact path's ∫τ² (Gauss–Legendre) must agree with the core's dense one this closely (relative).
 QUADRATURE_TOL = 1e-6
 WINDOW_SLOTS = True
+#: With a window, the epigraph variable starts this far (relative) above the rows' peak estimates at the
+#: scan's start: 7.5 IPOPT iterations per bench request instead of 9.0 with the 1% of epigraph_start
+#: (1e-3: 8.0, 1e-5: 7.8).
+WINDOW_EPIGRAPH = 1e-4
 
 
 @dataclass(frozen=True)
@@ -187,9 +191,9 @@ def optimise_single_step(
         )
         t_nlp = balanced_duration(duration, p0)
     start_z = list(z0)
+    safe = 1.0 - LIMIT_SAFETY
+    refs = NlpRefs(tref, (tref[0] * safe, tref[1] * safe), (rlim[0] * safe, rlim[1] * safe))
     if windowed:
-        safe = 1.0 - LIMIT_SAFETY
-        refs = NlpRefs(tref, (tref[0] * safe, tref[1] * safe), (rlim[0] * safe, rlim[1] * safe))
         scanned = window_start(
             problem, (t_lo, t_hi), shrunk,
             WindowScan(criterion(key.objective), refs, key.torque_limits, key.rate_limits, t_nlp),
@@ -201,6 +205,13 @@ def optimise_single_step(
         if exact and not peak_objective:  # P is not used: held at 0
             x0[2] = 0.0
             return x0
+        if windowed and nlp.rows is not None:
+            # P just above the rows' own peak estimates (the 2-D scan's start is near the optimum)
+            top = np.max(np.asarray(nlp.rows(x0, p), dtype=float), axis=1)
+            terms = criterion(key.objective).squared_peak_terms(top[:2], top[2:], refs, key.rate_limits)
+            if terms and all(math.isfinite(t) for t in terms):
+                x0[2] = float(max(terms)) * (1.0 + WINDOW_EPIGRAPH)
+                return x0
         tau0, rate0 = nlp.profile(x0, p)
         x0[2] = epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
         return x0
