@@ -45,6 +45,7 @@ from solver.single_step import SingleStepProblem
 from solver.slot_rows import X_SLOTS, slot_count
 from solver.step_rescue import into_exact_interval, range_miss, scalar_search
 from solver.step_slots import BoxMerit, SlotCurves, XSlots, solve_slots
+from solver.window_scan import WindowScan, window_start
 
 FloatArray = np.ndarray[Any, np.dtype[np.float64]]
 
@@ -54,6 +55,10 @@ __all__ = ["QUADRATURE_TOL", "OptimiseOutcome", "optimise_single_step", "peak_gr
 #: The exact path's ∫τ² (Gauss–Legendre) must agree with the core's dense one this closely (relative).
 QUADRATURE_TOL = 1e-6
 WINDOW_SLOTS = True
+#: With a window, the epigraph variable starts this far (relative) above the rows' peak estimates at the
+#: scan's start: 7.5 IPOPT iterations per bench request instead of 9.0 with the 1% of epigraph_start
+#: (1e-3: 8.0, 1e-5: 7.8).
+WINDOW_EPIGRAPH = 1e-4
 
 
 @dataclass(frozen=True)
@@ -93,21 +98,35 @@ def optimise_single_step(
     With θ0_fin fixed, no q1 range and ``b4_range`` (the exact b4 interval of the problem, with its
     band) given, b4 is boxed instead in the exact interval that keeps x ``settings.margin`` inside the
     band, as the x rows do (no rows for x), and the torque and rate rows are imposed at a few instants
-    only, verified on the dense grid (:func:`solver.step_slots.solve_slots`).
+    only, verified on the dense grid (:func:`solver.step_slots.solve_slots`). With a window (and no q1
+    range or given b4) the same NLP has rows for x at its extremes instead of the box, and starts at
+    the best point of a 2-D scan of the polygon of (b4, θ0_fin) (:func:`solver.window_scan.window_start`).
     """
     # the active-set NLP (solver.step_slots) unless a q1 range or a given b4: with θ0_fin fixed, b4 is
     # boxed in the exact interval that keeps x ``margin`` inside the band; with a window, x has rows at
-    # its extremes, and the scan runs over that interval at the start's θ0_fin
+    # its extremes, and the 2-D scan of the polygon gives the start (the NLP's own 1-D scan is skipped)
     shrunk = XBand(*x_window(problem, settings.margin))
+    if window is None:
+        t_lo = t_hi = problem.goal.theta0
+    else:
+        lo = theta_range.lo if theta_range is not None else window.lo
+        hi = theta_range.hi if theta_range is not None else window.hi
+        t_lo, t_hi = max(window.lo, lo), min(window.hi, hi)
+        if t_hi < t_lo:  # a window narrower than the LP's tolerance (down to a single attitude)
+            t_lo = t_hi = min(max(0.5 * (t_lo + t_hi), window.lo), window.hi)
     box = None
     if fixed_b4 is None and limits.q1 is None:
         if window is None and b4_range is not None and b4_range.hi > b4_range.lo:
             if math.isfinite(b4_range.lo) and math.isfinite(b4_range.hi):
                 inside = 0.5 * (b4_range.lo + b4_range.hi)
                 box = problem.exact_b4_interval(problem.goal.theta0, inside=inside, band=shrunk)
-        elif window is not None and math.isfinite(start_point[1]) and WINDOW_SLOTS:
-            box = problem.exact_b4_interval(start_point[1], band=shrunk)
     exact = box is not None and math.isfinite(box.lo) and math.isfinite(box.hi) and box.hi > box.lo
+    # with a window: the 2-D scan of (b4, θ0_fin) over the polygon starts the NLP (solver.window_scan)
+    windowed = (
+        window is not None and fixed_b4 is None and limits.q1 is None and WINDOW_SLOTS
+        and math.isfinite(t_lo) and math.isfinite(t_hi)
+    )  # fmt: skip
+    exact = exact or windowed
     odd_grid = settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1
     key = PaperStructure(
         objective=Objective.MIN_PEAK_TORQUE if objective is Objective.FIXED_B4 else objective,
@@ -155,14 +174,6 @@ def optimise_single_step(
                 out[flags : flags + len(values)] = np.asarray(values, dtype=float).tolist()
         return out
 
-    if window is None:
-        t_lo = t_hi = problem.goal.theta0
-    else:
-        lo = theta_range.lo if theta_range is not None else window.lo
-        hi = theta_range.hi if theta_range is not None else window.hi
-        t_lo, t_hi = max(window.lo, lo), min(window.hi, hi)
-        if t_hi < t_lo:  # a window narrower than the LP's tolerance (down to a single attitude)
-            t_lo = t_hi = min(max(0.5 * (t_lo + t_hi), window.lo), window.hi)
     z_fix = None if fixed_b4 is None else fixed_b4 / b4_scale
     lbx = [-ca.inf if z_fix is None else z_fix, t_lo, 0.0]
     ubx = [ca.inf if z_fix is None else z_fix, t_hi, ca.inf]
@@ -181,15 +192,25 @@ def optimise_single_step(
         )
         t_nlp = balanced_duration(duration, p0)
     start_z = list(z0)
+    refs = limit_refs(tref, rlim)
+    if windowed:
+        scanned = window_start(
+            problem, (t_lo, t_hi), shrunk,
+            WindowScan(criterion(key.objective), refs, key.torque_limits, key.rate_limits, t_nlp),
+        )  # fmt: skip
+        if scanned is not None:
+            start_z = [scanned[0] / b4_scale, scanned[1], 0.0]
 
     def epigraph(x0: list[float], p: list[float]) -> list[float]:
         if exact and not peak_objective:  # P is not used: held at 0
             x0[2] = 0.0
             return x0
-        if exact:  # just above the NLP's own rows at x0 (what it bounds)
+        if exact:  # just above the NLP's own rows at x0 (what it bounds; the 2-D scan's start of a
+            # window is nearer its optimum than the b4 scan's)
             assert nlp.merit is not None
             top = float(nlp.merit(x0, p)[0])
-            x0[2] = min(top * (1.0 + SLOT_HEADROOM) + 1e-12, 1e300) if math.isfinite(top) else 1e300
+            headroom = WINDOW_EPIGRAPH if windowed else SLOT_HEADROOM
+            x0[2] = min(top * (1.0 + headroom) + 1e-12, 1e300) if math.isfinite(top) else 1e300
             return x0
         tau0, rate0 = nlp.profile(x0, p)
         x0[2] = epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
@@ -214,9 +235,10 @@ def optimise_single_step(
         return not ranges_broken(problem, limits, problem.segment(b4, theta0_final, 1.0), cert)
 
     if exact:
-        assert box is not None and nlp.rows is not None
-        scan_box = (box.lo / b4_scale, box.hi / b4_scale)
-        if window is None:
+        assert nlp.rows is not None
+        scan_box = (0.0, 0.0)
+        if box is not None and window is None:
+            scan_box = (box.lo / b4_scale, box.hi / b4_scale)
             lbx[0], ubx[0] = scan_box
         rows = peak_objective or limited
 
@@ -228,15 +250,15 @@ def optimise_single_step(
 
         x_slots = XSlots(path_of, shrunk) if key.x_slots else None
         curves = SlotCurves(tref, rlim, key.rate_limits) if rows else None
-        ends = [segment_of(np.asarray([w, start_z[1]])) for w in (0.0, 1.0)]
-        scan = None
-        if curves is not None and all(isinstance(seg, QuarticSegment) for seg in ends):
+        ends = [] if windowed else [segment_of(np.asarray([w, start_z[1]])) for w in (0.0, 1.0)]
+        scan = None  # with a window, the 2-D scan above started the NLP
+        if curves is not None and ends and all(isinstance(seg, QuarticSegment) for seg in ends):
             low, high = (seg for seg in ends if isinstance(seg, QuarticSegment))
             flags = (key.torque_limits, key.rate_limits)
-            scan = BoxMerit(low, high, criterion(key.objective), limit_refs(tref, rlim), flags, curves)
+            scan = BoxMerit(low, high, criterion(key.objective), refs, flags, curves)
         z = solve_slots(
-            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box, scan=scan,
-            segment=segment_of, rows=nlp.rows, curves=curves,
+            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box,
+            scan=scan, segment=segment_of, rows=nlp.rows, curves=curves,
             x_slots=x_slots, epigraph=epigraph, bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},
             params=lambda taus, own, x: params(settings.margin, taus, own, x),
         )  # fmt: skip
