@@ -33,7 +33,18 @@ from solver.segments import PEAK_GRID, QuarticPencil, QuarticSegment, Segment
 from solver.slot_bias import overstated
 from solver.slot_rows import PER_CURVE, PLAIN, X_SLOTS, curve_count
 
-__all__ = ["DENSE", "ROUNDS", "SCAN", "SLOT_TOL", "BoxMerit", "Merit", "SlotCurves", "XSlots", "solve_slots"]
+__all__ = [
+    "DENSE",
+    "ROUNDS",
+    "SCAN",
+    "SLOT_TOL",
+    "BoxMerit",
+    "Merit",
+    "SlotCurves",
+    "XSlots",
+    "best_point",
+    "solve_slots",
+]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -263,6 +274,18 @@ class BoxMerit:
             return largest(peaks, 0.0), largest(rows, -1.0), self.curves.normalised(*loads)
 
 
+def best_point(obj: FloatArray, viol: FloatArray) -> int | None:
+    """The index of a scan's best point: the least objective ``obj`` among the points within the limits
+    (largest limit term ``viol`` <= 0), else the least violation; None when no point is finite."""
+    ok = np.isfinite(obj) & (viol <= 0.0)
+    finite = np.isfinite(viol)
+    if np.any(ok):
+        return int(np.flatnonzero(ok)[np.argmin(obj[ok])])
+    if np.any(finite):
+        return int(np.flatnonzero(finite)[np.argmin(viol[finite])])
+    return None
+
+
 def _scan(merit: Merit, z: FloatArray, box: tuple[float, float]) -> tuple[float, FloatArray | None]:
     """The best z[0] in ``box`` and its curves: of SCAN points, the least objective among those within
     the limits (else the least violation), then of SCAN points around that one (ZOOMS levels); the
@@ -274,13 +297,8 @@ def _scan(merit: Merit, z: FloatArray, box: tuple[float, float]) -> tuple[float,
     for _zoom in range(ZOOMS):
         zs = np.clip(np.linspace(mid - step, mid + step, SCAN + 2)[1:-1], lo, hi)
         obj, viol, each = merit(zs)
-        ok = np.isfinite(obj) & (viol <= 0.0)
-        finite = np.isfinite(viol)
-        if np.any(ok):
-            i = int(np.flatnonzero(ok)[np.argmin(obj[ok])])
-        elif np.any(finite):
-            i = int(np.flatnonzero(finite)[np.argmin(viol[finite])])
-        else:
+        i = best_point(obj, viol)
+        if i is None:
             return best, curves
         best, curves = float(zs[i]), each[:, i, :]
         mid, step = best, 2.0 * step / (SCAN + 1)

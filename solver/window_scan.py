@@ -32,6 +32,7 @@ from solver.polynomial import quintic
 from solver.problem import AttitudeWindow
 from solver.result import PlanStatus
 from solver.single_step import SingleStepProblem
+from solver.step_slots import best_point
 from solver.theta_range import EndKind, theta0_range_ends
 
 __all__ = ["LEVELS", "WindowScan", "window_map", "window_start"]
@@ -176,14 +177,8 @@ def window_start(
         theta = np.repeat(ts, fs.size)
         frac = np.tile(fs, ts.size)
         b4 = np.repeat(lo, fs.size) + frac * np.repeat(hi - lo, fs.size)
-        obj, viol = curves[instants].terms(b4, theta)
-        ok = np.isfinite(obj) & (viol <= 0.0)
-        finite = np.isfinite(viol)
-        if np.any(ok):
-            j = int(np.flatnonzero(ok)[np.argmin(obj[ok])])
-        elif np.any(finite):
-            j = int(np.flatnonzero(finite)[np.argmin(viol[finite])])
-        else:
+        j = best_point(*curves[instants].terms(b4, theta))
+        if j is None:
             break
         best = (float(theta[j]), float(frac[j]), float(b4[j]))
         t_mid, f_mid = best[0], best[1]
