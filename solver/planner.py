@@ -253,7 +253,7 @@ class PlanningProblem:
             problem,
             theta_range=feas.theta0_final_range,
             start_point=feas.centre,
-            b4_range=feas.b4_range if self.shape.is_paper else None,
+            b4_range=feas.b4_range,
             fixed_b4=self.b4,
             settings=self.settings,
             **self._common(),
