@@ -25,6 +25,7 @@ from solver.families.algebra import (
 )
 from solver.families.outcome import FamilyOutcome, finish_segment, range_miss, unit_segment, warm_epigraph
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
+from solver.families.stages import cluster_tops, peak_grid_clusters, peak_grid_uniform
 from solver.model import Coefficients
 from solver.objectives import NlpRefs, criterion
 from solver.optimise import peak_grid
@@ -70,6 +71,7 @@ class _Structure:
     peak_nodes: int  # time nodes passed as parameters, for peaks and limits (0: none)
     q1_range: bool = False  # rows q1_lo <= θ1 − θ0 <= q1_hi on the time nodes
     ranges: bool = False  # joint ranges or a keep-out disc: the end rows of solver.nlp_step.edge_rows
+    clusters: int = 0  # rows on the parabola tops of the peak nodes' clusters (see _Nlp)
 
 
 def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
@@ -88,7 +90,11 @@ class _Nlp:
     the richer families' torques ramp up from zero, and integrate the smooth torque profiles to near
     machine precision. Peak objectives (the squared epigraph P >= (τj/ref_j)²; min_time also
     P >= (q̇j/q̇max_j)⁴, so that T* = T P^¼) and the limits hold on the parameter nodes: uniform first,
-    then refined onto the peaks of the first solution.
+    then refined onto the peaks of the first solution (:func:`solver.nlp_step.peak_grid`: its uniform
+    part, then three instants around each peak). With ``key.clusters``, each such cluster also has a
+    row on the top of the parabola through its three values (:func:`cluster_tops`), so the optimum
+    cannot hide a peak between the instants (measured: the dense peak exceeded the epigraph by 0.1-0.8%
+    without them).
     """
 
     def __init__(self, key: _Structure, settings: SolverSettings) -> None:
@@ -122,10 +128,15 @@ class _Nlp:
             crit = criterion(key.objective)
             refs = NlpRefs((tref1, tref2), (tlim1, tlim2), (rlim1, rlim2))
             terms = crit.peak_terms((tau1, tau2), (rate1, rate2), refs, key.rate_limits)
+            rows = crit.limit_terms((tau1, tau2), (rate1, rate2), refs, key.torque_limits, key.rate_limits)
+            if key.clusters:
+                first = peak_grid_uniform(key.peak_nodes)
+                terms = [ca.vertcat(t, cluster_tops(t, first, key.clusters)) for t in terms]
+                rows = [ca.vertcat(r, cluster_tops(r, first, key.clusters)) for r in rows]
             if terms:
                 g += [t - epi for t in terms]
                 grid_cost = ca.mmax(ca.vertcat(*terms))
-            g += crit.limit_terms((tau1, tau2), (rate1, rate2), refs, key.torque_limits, key.rate_limits)
+            g += rows
             if key.q1_range:
                 q1 = member.q1(prof, params["w_in"])
                 g += [params["q1_range"][0] - q1, q1 - params["q1_range"][1]]
@@ -253,6 +264,8 @@ def optimise_family(
         q1_range=limits.q1 is not None,
         ranges=limits.has_ranges,
     )
+    if peak:
+        key = replace(key, clusters=peak_grid_clusters(key.peak_nodes))
     nlp = _nlp(key, settings)
     a_scale = _a_scale(problem)
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)

@@ -1,0 +1,79 @@
+"""The richer families' peak NLPs bound the peaks between their time nodes (solver/families/stages.py).
+
+A min-max optimum equioscillates; with rows at its instants only, the (8, 4) family's optimum hid its
+peaks between them (its dense peak was 0.12% above the NLP's objective for example A, 0.25% for B).
+The rows on the parabola tops of peak_grid's clusters bound the peaks themselves.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import solver
+from solver import Objective, PlanStatus
+from solver.families import FamilySegment
+from solver.families.stages import cluster_tops, peak_grid_clusters, peak_grid_uniform
+from solver.nlp_step import peak_grid
+from tests.paper_cases import CASES
+
+
+def _parabola_max(values: tuple[float, float, float], spacing: float) -> float:
+    """Independent reference: the largest value, on 20001 points of the cluster, of the quadratic
+    through the three values (numpy's polynomial fit)."""
+    s = np.array([-spacing, 0.0, spacing])
+    coeffs = np.polyfit(s, np.asarray(values), 2)
+    return float(np.max(np.polyval(coeffs, np.linspace(-spacing, spacing, 20001))))
+
+
+@pytest.mark.parametrize(
+    "values",
+    [
+        (0.9, 1.0, 0.95),  # vertex inside the cluster
+        (0.5, 0.9, 1.0),  # still rising at its right end: the vertex lies outside
+        (1.0, 0.9, 0.5),  # falling: the vertex lies outside on the left
+        (1.0, 0.8, 0.9),  # convex: the larger end
+        (0.7, 0.7, 0.7),  # one instant repeated (peak_grid's padding)
+    ],
+)
+def test_cluster_tops_are_the_top_of_the_parabola_over_the_cluster(
+    values: tuple[float, float, float],
+) -> None:
+    term = ca.DM([0.3, *values, 0.2])  # one uniform value before, one after the cluster
+    top = float(ca.evalf(cluster_tops(term, 1, 1)))
+    assert top == pytest.approx(_parabola_max(values, 0.01), rel=1e-9)
+
+
+def test_peak_grid_puts_the_clusters_where_the_rows_expect_them() -> None:
+    """The NLP reads three evenly spaced instants per cluster after peak_grid's uniform part."""
+    start, goal = CASES["A"]
+    result = solver.plan(start, goal, objective=Objective.MIN_PEAK_TORQUE, u_degree=8, w_extra=4)
+    assert result.plan is not None
+    seg = result.plan.trajectory.segments[0]
+    assert isinstance(seg, FamilySegment)
+    n = 101
+    taus = peak_grid(seg, n, (1.0, 1.0), (1.0, 1.0), False)
+    first, count = peak_grid_uniform(n), peak_grid_clusters(n)
+    assert taus.size == n and first + 3 * count <= n
+    np.testing.assert_allclose(taus[:first], np.linspace(0.0, 1.0, first))
+    clusters = taus[first : first + 3 * count].reshape(count, 3)
+    steps = np.diff(clusters, axis=1)
+    assert np.all(steps >= 0.0)
+    np.testing.assert_allclose(steps[:, 0], steps[:, 1], atol=1e-15)
+    assert np.count_nonzero(steps[:, 0]) >= 2  # at least two real peaks (τ1 and τ2 each have one)
+
+
+@pytest.mark.parametrize("name", ["A", "B"])
+def test_family_optimum_measures_its_own_peak(name: str) -> None:
+    """The NLP's objective (its epigraph on the nodes and the clusters' tops) agrees with the plan's
+    peak torque, checked independently on 20001 instants, to 5e-4 (it was 1.2e-3 for A and 2.5e-3 for
+    B with rows at the instants only)."""
+    start, goal = CASES[name]
+    result = solver.plan(start, goal, objective=Objective.MIN_PEAK_TORQUE, u_degree=8, w_extra=4)
+    assert result.status is PlanStatus.OK and result.plan is not None
+    t = np.linspace(0.0, result.plan.duration, 20001)
+    m = result.plan.trajectory.evaluate(t)
+    dense = max(float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2))))
+    assert dense == pytest.approx(max(result.plan.peak_torque), rel=1e-6)  # the core's 1001 instants
+    assert abs(dense - result.solver.objective) <= 5e-4 * dense
