@@ -94,10 +94,10 @@ class _Nlp:
     part, then three instants around each peak). With ``key.clusters``, each such cluster also has a
     row on the top of the parabola through its three values (:func:`cluster_tops`), so the optimum
     cannot hide a peak between the instants (measured: the dense peak exceeded the epigraph by 0.1-0.8%
-    without them).
+    without them). ``coarse``: built with :func:`solver.nlp.coarse_options` (the peak-locating stage).
     """
 
-    def __init__(self, key: _Structure, settings: SolverSettings) -> None:
+    def __init__(self, key: _Structure, settings: SolverSettings, coarse: bool = False) -> None:
         self.key = key
         shape = key.shape
         self.peak = key.objective is not Objective.MIN_TORQUE_SQUARED
@@ -144,10 +144,11 @@ class _Nlp:
             g += step.edge_rows(member.k, params, (member.x_w(0.0), member.x_w(1.0)))
         xs = member.x(ca.vertcat(*xis))
         gg = ca.vertcat(xs - params["x_hi"], params["x_lo"] - xs, *g)
+        options = {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)}
         self.nlp = driver.Nlp(
-            f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}",
+            f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}{'_coarse' * coarse}",
             {"x": z, "p": p, "f": obj, "g": gg},
-            {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)},
+            driver.coarse_options(options) if coarse else options,
             check_every=2,
         )
         self.lock = self.nlp.lock
@@ -206,8 +207,8 @@ def family_solver_builds() -> int:
     return driver.solver_builds("family")
 
 
-def _nlp(key: _Structure, settings: SolverSettings) -> _Nlp:
-    return driver.cached("family", (key, settings), lambda ks: _Nlp(*ks))
+def _nlp(key: _Structure, settings: SolverSettings, coarse: bool = False) -> _Nlp:
+    return driver.cached("family", (key, settings, coarse), lambda ks: _Nlp(*ks))
 
 
 def _a_scale(problem: SingleStepProblem) -> float:
@@ -267,6 +268,8 @@ def optimise_family(
     if peak:
         key = replace(key, clusters=peak_grid_clusters(key.peak_nodes))
     nlp = _nlp(key, settings)
+    # a peak objective's uniform stage only locates the peaks: solved to coarse tolerances
+    locate = _nlp(key, settings, coarse=True) if peak else None
     a_scale = _a_scale(problem)
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
@@ -327,6 +330,7 @@ def optimise_family(
         params=lambda m, taus: base(m, uniform if taus is None else taus),
         refine=refine if key.peak_nodes else None, epigraph=epigraph, accept=certified,
         bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0}, locked=locked,
+        coarse=None if locate is None else locate.nlp,
     )  # fmt: skip
     cost0, gmax0, nlp_cost, gmax = checks["cost0"], checks["gmax0"], checks["cost"], checks["gmax"]
     # For ∫τ² the Gauss–Legendre cost is the dense one (to ~1e-9), so a clearly better NLP optimum than
