@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from solver.certificate import Certificate
 from solver.families.algebra import FamilyShape
 from solver.families.base import Family
 from solver.families.polynomial import FamilyPath, FamilySegment, FamilyStart
+from solver.families.symbolic import SymbolicMember, polynomial_member
+from solver.nlp import Params
 from solver.single_step import SingleStepProblem
 
 __all__ = ["PolynomialFamily"]
@@ -42,6 +45,11 @@ class PolynomialFamily(Family):
     ) -> Certificate:
         """The exact certificate over the visited range of w (see :meth:`FamilyPath.certify`)."""
         return self.path(problem, params, theta0_final).certify().as_certificate()
+
+    def symbolic(self, params: Params, free: Sequence[Any], theta0_final: Any) -> SymbolicMember:
+        """The member of the u-coefficients ``free[:n − 3]`` and w-coefficients ``free[n − 3:]``."""
+        n_u = self.shape.u_free
+        return polynomial_member(self.shape, params, free[:n_u], free[n_u:], theta0_final)
 
     def embed(self, problem: SingleStepProblem, start: FamilyStart) -> tuple[float, ...]:
         """A smaller family's member, padded with zero coefficients (the families are nested)."""

@@ -15,24 +15,16 @@ from solver import nlp_step as step
 from solver.errors import InputError
 from solver.families.algebra import (
     FamilyShape,
-    Profile,
-    ca_root,
-    derivative,
-    horner,
-    profile,
-    s_coefficients,
-    u_coefficients,
 )
+from solver.families.general import PolynomialFamily
 from solver.families.outcome import FamilyOutcome, finish_segment, range_miss, unit_segment, warm_epigraph
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
 from solver.families.stages import cluster_tops, peak_grid_clusters, peak_grid_uniform
-from solver.model import Coefficients
 from solver.objectives import NlpRefs, criterion
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
 from solver.single_step import SingleStepProblem
-from solver.transform import x_of_v
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -105,7 +97,9 @@ class _Nlp:
         z = ca.SX.sym("z", self.n_z)
         self.params = params = step.step_params(key.peak_nodes)
         p = params.sym
-        member = _member(key, z, params)
+        n_u, n_w = shape.u_free, shape.w_extra
+        free = [z[i] * params["coef_scale"] for i in range(n_u)] + [z[n_u + j] * _W_SCALE for j in range(n_w)]
+        member = PolynomialFamily(shape).symbolic(params, free, z[n_u + n_w])
         tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
         tlim1, tlim2 = params["torque_limit"][0], params["torque_limit"][1]
         rlim1, rlim2 = params["rate_limit"][0], params["rate_limit"][1]
@@ -154,52 +148,6 @@ class _Nlp:
         self.lock = self.nlp.lock
         #: (grid objective, largest constraint value) at (z, p)
         self.check = ca.Function("check", [z, p], [grid_cost, ca.mmax(gg)])
-
-
-@dataclass(frozen=True)
-class _Member:
-    """The symbolic family member of an NLP: its profile at given nodes, and x at given ξ."""
-
-    k: Coefficients
-    h: Any
-    sigma: Any
-    duration: Any
-    ucoef: list[Any]
-    scoef: list[Any]
-
-    def __call__(self, nodes: Any) -> Profile:
-        return profile(self.k, self.h, self.sigma, self.duration, self.ucoef, self.scoef, nodes, ca_root)
-
-    def x(self, xi: Any) -> Any:
-        """x = cos q2 at ξ."""
-        return x_of_v(self.k, -horner(derivative(self.ucoef), xi) / self.h)
-
-    def x_w(self, xi: Any) -> Any:
-        """dx/dw at ξ (w = w_in + h ξ)."""
-        ddu = derivative(derivative(self.ucoef))
-        return -horner(ddu, xi) / (self.h * self.h) / (2.0 * self.k.alpha3)
-
-    def q1(self, prof: Profile, w_in: Any) -> Any:
-        """The shoulder angle q1 = θ1 − θ0 along ``prof`` (θ1 = w_in + h ξ)."""
-        return step.shoulder_angle(
-            self.k, w_in + self.h * prof.xi, horner(self.ucoef, prof.xi), prof.x, prof.s2
-        )
-
-
-def _member(key: _Structure, z: Any, params: driver.Params) -> _Member:
-    shape = key.shape
-    alpha = params["alpha"]
-    k = Coefficients(alpha[0], alpha[1], alpha[2], alpha[3], 0.0, 0.0, 0.0, 0.0, 0.0)
-    h, u_in, v_in, v_fin = (params[n] for n in ("h", "u_in", "v_in", "v_fin"))
-    u_fin_rest, sigma, a_scale, duration = (
-        params[n] for n in ("u_fin_rest", "sigma", "coef_scale", "duration")
-    )
-    a = [z[i] * a_scale for i in range(shape.u_free)]
-    c = [z[shape.u_free + j] * _W_SCALE for j in range(shape.w_extra)]
-    theta0_final = z[shape.u_free + shape.w_extra]
-    u_fin = k.alpha0 * theta0_final + u_fin_rest
-    ucoef = u_coefficients(shape.u_degree, (u_in, -h * v_in, u_fin, -h * v_fin), a)
-    return _Member(k, h, sigma, duration, ucoef, s_coefficients(shape.w_extra, c))
 
 
 def family_solver_builds() -> int:

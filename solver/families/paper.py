@@ -5,12 +5,15 @@ free parameter is b4, its closed forms are those of :class:`~solver.single_step.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.families.algebra import FamilyShape
 from solver.families.base import Family
 from solver.families.polynomial import FamilyStart
+from solver.families.symbolic import SymbolicMember, polynomial_member
+from solver.nlp import Params
 from solver.segments import Segment
 from solver.single_step import SingleStepProblem
 
@@ -38,6 +41,11 @@ class PaperFamily(Family):
     ) -> Certificate:
         """The exact certificate (docs/method.md fact 2)."""
         return problem.certificate(params[0], theta0_final)
+
+    def symbolic(self, params: Params, free: Sequence[Any], theta0_final: Any) -> SymbolicMember:
+        """The quartic of b4 = ``free[0]``: the (4, 0) member with a_0 = b4 h⁴."""
+        h = params["h"]
+        return polynomial_member(self.shape, params, (free[0] * h**4,), (), theta0_final)
 
     def embed(self, problem: SingleStepProblem, start: FamilyStart) -> tuple[float, ...]:
         """b4 = a_0 / h⁴ of a paper-family start (the family has no smaller one)."""

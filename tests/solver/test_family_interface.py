@@ -3,12 +3,14 @@ a smaller family's member embeds into a larger one as the same motion (the famil
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 import pytest
 
 import solver
 from solver import SingleStepProblem, resolve_endpoints
 from solver.families import FamilyShape, PaperFamily, PolynomialFamily, family_of
+from solver.nlp_step import pack_step, step_params
 from tests.paper_cases import CASES, TABLE1
 
 
@@ -45,3 +47,34 @@ def test_a_paper_member_embeds_as_the_same_motion(name: str, shape: FamilyShape)
     assert paper.embed(problem, paper.start(problem, result.plan.b4, theta)) == pytest.approx(
         (result.plan.b4,)
     )
+
+
+@pytest.mark.parametrize("shape", [FamilyShape(4, 0), FamilyShape(8, 4)])
+def test_symbolic_profile_is_the_members_motion(shape: FamilyShape) -> None:
+    """A family's symbolic profile (what its NLP's rows are made of), evaluated with the problem's
+    NLP parameters, gives the torques and x of the family's own evaluable member: for the paper family
+    the closed-form quartic segment, for (8, 4) a member with every coefficient non-zero."""
+    problem = _problem("A")
+    family = family_of(shape)
+    result = solver.plan(*CASES["A"], samples=11)
+    assert result.plan is not None and result.plan.b4 is not None
+    theta = result.plan.goal.theta0
+    values = np.asarray(family.embed(problem, PaperFamily().start(problem, result.plan.b4, theta)))
+    if not shape.is_paper:  # leave the paper's member: small coefficients that keep |x| < 1
+        values = values + 0.02 * np.cos(np.arange(values.size)) * np.max(np.abs(values))
+    assert family.certificate(problem, tuple(values), theta).satisfied
+    taus = np.linspace(0.0, 1.0, 41)
+    params = step_params(taus.size)
+    free = ca.SX.sym("free", family.n_free)
+    theta_sym = ca.SX.sym("theta0_final")
+    member = family.symbolic(params, [free[i] for i in range(family.n_free)], theta_sym)
+    prof = member(params["taus"])
+    fn = ca.Function("member", [free, theta_sym, params.sym], [prof.tau1, prof.tau2, member.x(prof.xi)])
+    duration = 10.0
+    p = pack_step(params, problem, 1.0, duration, (-1.0, 1.0), (1.0, 1.0), (1.0, 1.0), taus)
+    tau1, tau2, x = (np.asarray(v).ravel() for v in fn(values, theta, p))
+    m = family.segment(problem, tuple(values), theta, duration).evaluate(taus * duration)
+    scale = float(np.max(np.abs(m.tau1)) + np.max(np.abs(m.tau2)))
+    np.testing.assert_allclose(tau1, m.tau1, atol=1e-9 * scale)
+    np.testing.assert_allclose(tau2, m.tau2, atol=1e-9 * scale)
+    np.testing.assert_allclose(x, np.cos(m.q2), atol=1e-9)
