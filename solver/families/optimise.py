@@ -13,13 +13,11 @@ import numpy.typing as npt
 from solver import nlp as driver
 from solver import nlp_step as step
 from solver.errors import InputError
-from solver.families.algebra import (
-    FamilyShape,
-)
+from solver.families.algebra import FamilyShape
 from solver.families.general import PolynomialFamily
 from solver.families.outcome import FamilyOutcome, finish_segment, range_miss, unit_segment, warm_epigraph
+from solver.families.peak_rows import cluster_tops, peak_grid_clusters, peak_grid_uniform
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
-from solver.families.stages import cluster_tops, peak_grid_clusters, peak_grid_uniform
 from solver.objectives import NlpRefs, criterion
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings

@@ -1,4 +1,4 @@
-"""The richer families' peak NLPs bound the peaks between their time nodes (solver/families/stages.py).
+"""The richer families' peak NLPs bound the peaks between their time nodes (solver.families.peak_rows.py).
 
 A min-max optimum equioscillates; with rows at its instants only, the (8, 4) family's optimum hid its
 peaks between them (its dense peak was 0.12% above the NLP's objective for example A, 0.25% for B).
@@ -14,7 +14,7 @@ import pytest
 import solver
 from solver import Objective, PlanStatus
 from solver.families import FamilySegment
-from solver.families.stages import cluster_tops, peak_grid_clusters, peak_grid_uniform
+from solver.families.peak_rows import cluster_tops, peak_grid_clusters, peak_grid_uniform
 from solver.nlp_step import peak_grid
 from tests.paper_cases import CASES
 
