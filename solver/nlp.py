@@ -97,25 +97,23 @@ SLOT_VIOL_TOL = 1e-9
 #: to 1e-9; dropping the residual check and the iterative refinement as well saved 3.5% more, but made
 #: some hard random requests of tests/solver/test_planner.py take twice the iterations).
 _SMALL_SYSTEMS: dict[str, Any] = {"ipopt.mumps_permuting_scaling": 0, "ipopt.mumps_scaling": 0}
-#: The barrier parameter the active-set NLPs start from (:func:`slot_options`): after a scan of every
-#: variable (θ0_fin fixed), and otherwise.
+#: The barrier parameter the active-set NLPs start from (:func:`slot_options`).
 SLOT_MU = 1e-8
-SLOT_MU_FREE = 1e-5
 #: The active-set NLPs' epigraph starts this much (relative) above the largest of their rows at the start.
 SLOT_HEADROOM = 1e-2
 
 
-def slot_options(options: Mapping[str, Any], scanned: bool) -> dict[str, Any]:
+def slot_options(options: Mapping[str, Any]) -> dict[str, Any]:
     """``options`` (:func:`ipopt_options`) for the active-set NLPs: constraints met to SLOT_VIOL_TOL,
-    and the barrier of a start near the optimum. Their start is the best point of a scan, strictly
-    inside (its epigraph SLOT_HEADROOM above its rows), so IPOPT starts with a small barrier parameter,
-    decreased monotonically, and leaves the start where it is rather than pushing it into the interior
-    (bound pushes of 1e-8); the adaptive rule's quality-function search took half of each iteration on
-    these 2-variable problems. When the scan covered every variable (``scanned``: b4 with θ0_fin fixed)
-    the barrier starts at SLOT_MU: measured on 42 requests, 6.0 iterations per min_peak_torque plan
-    (8.1 from 1e-5, 8.4 with the adaptive rule), every optimum within 1e-9 of those; with θ0_fin free
-    the start may be far off in θ0_fin, and a barrier that small took up to five times the iterations
-    on hard random requests, so it starts at SLOT_MU_FREE."""
+    and the barrier of a start near the optimum. Their start is the best point of a scan of every
+    variable (b4, and θ0_fin when free: solver.window_scan), strictly inside (its epigraph above its
+    rows), so IPOPT starts with a small barrier parameter, SLOT_MU, decreased monotonically, and leaves
+    the start where it is rather than pushing it into the interior (bound pushes of 1e-8); the
+    adaptive rule's quality-function search took half of each iteration on these 2-variable problems.
+    Measured on 42 requests: 6.0 iterations per min_peak_torque plan (8.1 from 1e-5, 8.4 with the
+    adaptive rule), every optimum within 1e-9 of those; on 32 window requests 8.9 instead of 9.8 (from
+    1e-5). Before the window had its 2-D scan, a barrier this small took up to five times the
+    iterations on hard random window requests (tests/solver/test_planner.py's seeded requests)."""
     start = {
         f"ipopt.{name}": 1e-8 for name in ("bound_push", "bound_frac", "slack_bound_push", "slack_bound_frac")
     }
@@ -123,7 +121,7 @@ def slot_options(options: Mapping[str, Any], scanned: bool) -> dict[str, Any]:
         **options,
         "ipopt.constr_viol_tol": SLOT_VIOL_TOL,
         "ipopt.mu_strategy": "monotone",
-        "ipopt.mu_init": SLOT_MU if scanned else SLOT_MU_FREE,
+        "ipopt.mu_init": SLOT_MU,
         **start,
         **_SMALL_SYSTEMS,
     }

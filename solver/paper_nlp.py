@@ -93,7 +93,7 @@ class PaperNlp:
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
         options = settings.ipopt_options()
         if key.exact:
-            options = slot_options(options, scanned=not key.x_slots)
+            options = slot_options(options)
         if key.exact and not key.x_slots:  # θ0_fin fixed: a parameter, not a variable
             theta = {"x": ca.vertcat(z[0], z[2]), "p": ca.vertcat(p, z[1]), "f": obj, "g": gg}
             self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=8)
