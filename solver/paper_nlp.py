@@ -29,6 +29,11 @@ from solver.step_slots import SCAN
 
 __all__ = ["FixedTheta", "PaperNlp", "PaperStructure", "paper_nlp", "solver_builds"]
 
+#: The barrier parameter the window's NLP starts with (solver.window_scan's start is near the optimum):
+#: 6.9 IPOPT iterations per bench window request instead of 7.5 with slot_options' 1e-5 (1e-6: 7.6,
+#: 1e-8: 6.9), the same plans.
+WINDOW_MU_INIT = 1e-7
+
 
 @dataclass(frozen=True)
 class PaperStructure:
@@ -92,6 +97,8 @@ class PaperNlp:
         # a solve takes ~10 iterations of ~0.1 ms: the deadline is looked at every 4th
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
         options = slot_options(settings.ipopt_options()) if key.exact else settings.ipopt_options()
+        if key.x_slots:  # θ0_fin free: started at the 2-D scan's best point, P just above its rows
+            options = {**options, "ipopt.mu_init": WINDOW_MU_INIT}
         if key.exact and not key.x_slots:  # θ0_fin fixed: a parameter, not a variable
             theta = {"x": ca.vertcat(z[0], z[2]), "p": ca.vertcat(p, z[1]), "f": obj, "g": gg}
             self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=4)
