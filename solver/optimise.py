@@ -18,7 +18,7 @@ from solver.bounds import Interval
 from solver.certificate import Certificate
 from solver.joint_limits import XBand
 from solver.nlp import (
-    LIMIT_SAFETY,
+    SLOT_HEADROOM,
     Run,
     balanced_duration,
     expired,
@@ -28,22 +28,23 @@ from solver.nlp import (
 from solver.nlp_step import (
     edge_flags,
     epigraph_start,
+    limit_refs,
     pack_step,
     peak_grid,
     q1_window,
     ranges_broken,
     x_window,
 )
-from solver.objectives import NlpRefs, criterion
+from solver.objectives import criterion
 from solver.paper_nlp import PaperStructure, paper_nlp, solver_builds
 from solver.polynomial import QuarticPath
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
-from solver.segments import QuarticSegment, Trajectory
+from solver.segments import QuarticSegment, Segment, Trajectory
 from solver.single_step import SingleStepProblem
 from solver.slot_rows import X_SLOTS, slot_count
 from solver.step_rescue import into_exact_interval, range_miss, scalar_search
-from solver.step_slots import SlotCurves, XSlots, solve_slots
+from solver.step_slots import BoxMerit, SlotCurves, XSlots, solve_slots
 from solver.window_scan import WindowScan, window_start
 
 FloatArray = np.ndarray[Any, np.dtype[np.float64]]
@@ -54,10 +55,10 @@ __all__ = ["QUADRATURE_TOL", "OptimiseOutcome", "optimise_single_step", "peak_gr
 #: The exact path's ∫τ² (Gauss–Legendre) must agree with the core's dense one this closely (relative).
 QUADRATURE_TOL = 1e-6
 WINDOW_SLOTS = True
-#: With a window, the epigraph variable starts this far (relative) above the rows' peak estimates at the
-#: scan's start: 7.5 IPOPT iterations per bench request instead of 9.0 with the 1% of epigraph_start
-#: (1e-3: 8.0, 1e-5: 7.8).
-WINDOW_EPIGRAPH = 1e-4
+#: With a window, the epigraph variable starts this far (relative) above the rows at the 2-D scan's
+#: start, not SLOT_HEADROOM: 7.5 IPOPT iterations per bench request instead of 9.0 with 1e-2 (1e-3: 8.0,
+#: 1e-5: 7.8).
+WINDOW_HEADROOM = 1e-4
 
 
 @dataclass(frozen=True)
@@ -191,9 +192,8 @@ def optimise_single_step(
         )
         t_nlp = balanced_duration(duration, p0)
     start_z = list(z0)
-    safe = 1.0 - LIMIT_SAFETY
-    refs = NlpRefs(tref, (tref[0] * safe, tref[1] * safe), (rlim[0] * safe, rlim[1] * safe))
     if windowed:
+        refs = limit_refs(tref, rlim)
         scanned = window_start(
             problem, (t_lo, t_hi), shrunk,
             WindowScan(criterion(key.objective), refs, key.torque_limits, key.rate_limits, t_nlp),
@@ -205,13 +205,12 @@ def optimise_single_step(
         if exact and not peak_objective:  # P is not used: held at 0
             x0[2] = 0.0
             return x0
-        if windowed and nlp.rows is not None:
-            # P just above the rows' own peak estimates (the 2-D scan's start is near the optimum)
-            top = np.max(np.asarray(nlp.rows(x0, p), dtype=float), axis=1)
-            terms = criterion(key.objective).squared_peak_terms(top[:2], top[2:], refs, key.rate_limits)
-            if terms and all(math.isfinite(t) for t in terms):
-                x0[2] = float(max(terms)) * (1.0 + WINDOW_EPIGRAPH)
-                return x0
+        if exact:  # just above the NLP's own rows at x0 (what it bounds)
+            assert nlp.merit is not None
+            top = float(nlp.merit(x0, p)[0])
+            headroom = WINDOW_HEADROOM if windowed else SLOT_HEADROOM
+            x0[2] = min(top * (1.0 + headroom) + 1e-12, 1e300) if math.isfinite(top) else 1e300
+            return x0
         tau0, rate0 = nlp.profile(x0, p)
         x0[2] = epigraph_start(objective, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits)
         return x0
@@ -245,12 +244,20 @@ def optimise_single_step(
         def path_of(z: FloatArray) -> QuarticPath:
             return problem.path(b4_of(z), min(max(float(z[1]), t_lo), t_hi))
 
+        def segment_of(z: FloatArray) -> Segment:
+            return problem.segment(b4_of(z), min(max(float(z[1]), t_lo), t_hi), t_nlp)
+
         x_slots = XSlots(path_of, shrunk) if key.x_slots else None
+        curves = SlotCurves(tref, rlim, key.rate_limits) if rows else None
+        ends = [] if windowed else [segment_of(np.asarray([w, start_z[1]])) for w in (0.0, 1.0)]
+        scan = None  # with a window the 2-D scan gave the start (solver.window_scan)
+        if curves is not None and not windowed and all(isinstance(seg, QuarticSegment) for seg in ends):
+            low, high = (seg for seg in ends if isinstance(seg, QuarticSegment))
+            flags = (key.torque_limits, key.rate_limits)
+            scan = BoxMerit(low, high, criterion(key.objective), limit_refs(tref, rlim), flags, curves)
         z = solve_slots(
-            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box,
-            scan=None if windowed else nlp.scan,
-            segment=lambda z: problem.segment(b4_of(z), min(max(float(z[1]), t_lo), t_hi), t_nlp),
-            rows=nlp.rows, curves=SlotCurves(tref, rlim, key.rate_limits) if rows else None,
+            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box, scan=scan,
+            segment=segment_of, rows=nlp.rows, curves=curves,
             x_slots=x_slots, epigraph=epigraph, bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},
             params=lambda taus, own, x: params(settings.margin, taus, own, x),
         )  # fmt: skip

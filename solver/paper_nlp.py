@@ -25,14 +25,8 @@ from solver.objectives import NlpRefs, criterion
 from solver.polynomial import QuarticPath, quintic
 from solver.problem import Objective, SolverSettings
 from solver.slot_rows import PER_CURVE, curve_count, peak_squares, x_extremes
-from solver.step_slots import SCAN
 
 __all__ = ["FixedTheta", "PaperNlp", "PaperStructure", "paper_nlp", "solver_builds"]
-
-#: The barrier parameter the window's NLP starts with (solver.window_scan's start is near the optimum):
-#: 6.9 IPOPT iterations per bench window request instead of 7.5 with slot_options' 1e-5 (1e-6: 7.6,
-#: 1e-8: 6.9), the same plans.
-WINDOW_MU_INIT = 1e-7
 
 
 @dataclass(frozen=True)
@@ -94,14 +88,15 @@ class PaperNlp:
         g += [t - z[2] for t in peaks] + limit_rows
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
-        # a solve takes ~10 iterations of ~0.1 ms: the deadline is looked at every 4th
+        # a solve takes ~6-10 iterations of ~0.4 ms: the deadline is looked at every 4th (a look costs
+        # ~0.05 ms; the θ0_fin-fixed solve, ~6 iterations, every 8th)
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
-        options = slot_options(settings.ipopt_options()) if key.exact else settings.ipopt_options()
-        if key.x_slots:  # θ0_fin free: started at the 2-D scan's best point, P just above its rows
-            options = {**options, "ipopt.mu_init": WINDOW_MU_INIT}
+        options = settings.ipopt_options()
+        if key.exact:  # each starts at a scan of all its variables (with a window: solver.window_scan)
+            options = slot_options(options, scanned=True)
         if key.exact and not key.x_slots:  # θ0_fin fixed: a parameter, not a variable
             theta = {"x": ca.vertcat(z[0], z[2]), "p": ca.vertcat(p, z[1]), "f": obj, "g": gg}
-            self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=4)
+            self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=8)
         else:
             self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, options, check_every=4)
         # the uniform-node stage of a peak objective only locates the peaks (solve_stages); the
@@ -113,13 +108,12 @@ class PaperNlp:
         self.lock = self.nlp.lock
         self.profile = ca.Function("profile", [z, p], [ca.vertcat(tau1, tau2), ca.vertcat(rate1, rate2)])
         #: exact: the objective (the largest peak term for an epigraph) and the largest limit term at
-        #: the slots, at SCAN points z at once (solver.step_slots)
-        self.scan: ca.Function | None = None
+        #: the slots, at a point z (the epigraph's start)
+        self.merit: ca.Function | None = None
         if key.exact:
             s_obj = ca.mmax(ca.vertcat(*peaks)) if crit.epigraph else obj
             s_viol = ca.mmax(ca.vertcat(*limit_rows)) if limit_rows else ca.SX(-1.0)
-            merit = ca.Function("merit", [z, p], [s_obj, s_viol])
-            self.scan = merit.map("scan", "serial", SCAN, [1], [])
+            self.merit = ca.Function("merit", [z, p], [s_obj, s_viol])
 
 
 class FixedTheta(Nlp):
