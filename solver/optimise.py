@@ -55,10 +55,10 @@ __all__ = ["QUADRATURE_TOL", "OptimiseOutcome", "optimise_single_step", "peak_gr
 #: The exact path's ∫τ² (Gauss–Legendre) must agree with the core's dense one this closely (relative).
 QUADRATURE_TOL = 1e-6
 WINDOW_SLOTS = True
-#: With a window, the epigraph variable starts this far (relative) above the rows' peak estimates at the
-#: scan's start: 7.5 IPOPT iterations per bench request instead of 9.0 with the 1% of epigraph_start
-#: (1e-3: 8.0, 1e-5: 7.8).
-WINDOW_EPIGRAPH = 1e-4
+#: With a window, the epigraph variable starts this far (relative) above the rows at the 2-D scan's
+#: start, not SLOT_HEADROOM: 7.5 IPOPT iterations per bench request instead of 9.0 with 1e-2 (1e-3: 8.0,
+#: 1e-5: 7.8).
+WINDOW_HEADROOM = 1e-4
 
 
 @dataclass(frozen=True)
@@ -209,7 +209,7 @@ def optimise_single_step(
             # window is nearer its optimum than the b4 scan's)
             assert nlp.merit is not None
             top = float(nlp.merit(x0, p)[0])
-            headroom = WINDOW_EPIGRAPH if windowed else SLOT_HEADROOM
+            headroom = WINDOW_HEADROOM if windowed else SLOT_HEADROOM
             x0[2] = min(top * (1.0 + headroom) + 1e-12, 1e300) if math.isfinite(top) else 1e300
             return x0
         tau0, rate0 = nlp.profile(x0, p)
