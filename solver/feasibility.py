@@ -31,8 +31,10 @@ from solver.polygon_map import LPStatus, PolygonMap, polygon_map
 from solver.problem import AttitudeWindow, Limits, SolverSettings
 from solver.result import PlanStatus
 from solver.single_step import SingleStepProblem, band_names
+from solver.step_range import SingleStepRange
 from solver.theta_range import exact_theta0_range
 from solver.validation import check_ranges
+from solver.window_scan import window_map
 
 __all__ = [
     "FeasibilityReport",
@@ -54,26 +56,6 @@ class Verdict(Enum):
     THREE_STEP = "three_step"
     MULTI_STEP = "multi_step"
     INFEASIBLE = "infeasible"
-
-
-@dataclass(frozen=True)
-class SingleStepRange:
-    """What one single step can do for a request.
-
-    ``theta0_final_range``: the θ0_fin [rad] (absolute) reachable within the goal's window (or free),
-    exact (:func:`~solver.theta_range.exact_theta0_range`); ``b4_range``: the feasible b4 for the
-    requested θ0_fin, exact (tangency roots, :meth:`SingleStepProblem.exact_b4_interval`), None when
-    θ0_fin is free or none exists;
-    ``centre``: a robust interior (b4, θ0_fin), the optimiser's starting point; ``status``: the LP status
-    or the structural reason (a :class:`~solver.result.PlanStatus`) no single step exists.
-    """
-
-    feasible: bool
-    status: PlanStatus
-    detail: str
-    theta0_final_range: Interval | None = None
-    b4_range: Interval | None = None
-    centre: tuple[float, float] | None = None
 
 
 def single_step_range(
@@ -275,7 +257,9 @@ def feasibility(
     endpoints only: it is nonlinear, not part of the bounds nor of the map.
 
     ``goal_attitude`` frees the final attitude within a window (``AttitudeWindow.free()``: entirely);
-    None asks for the goal's θ0 exactly. Unreachable attitudes are answers (verdict ``infeasible``), not
+    None asks for the goal's θ0 exactly. A window's single-step map is the closed-form one of
+    :func:`~solver.window_scan.window_map` (the exact θ0_fin range of docs/method.md fact 9; the same
+    range as the LP-started one of :func:`single_step_range`, which answers its odd cases). Unreachable attitudes are answers (verdict ``infeasible``), not
     errors; invalid input raises :class:`~solver.errors.InputError`. Beyond the tight bounds, the verdict
     is ``multi_step`` when ``allow_cycles`` and some count of cycles (sweeps <= ``max_sweep`` [rad])
     reaches the goal; ``attitude`` ORIENTATION reports on the cheapest equivalent θ0 (θ0 + 2πm).
@@ -314,7 +298,13 @@ def feasibility(
         return FeasibilityReport(
             s, g, goal_attitude, d_theta0, bounds, False, check, single, False, verdict, reason, cycles
         )
-    single = single_step_range(system, s, g, goal_attitude, settings, limits)
+    # a window's map in closed form (solver.window_scan; the LP's answers its odd cases)
+    quick = (
+        None
+        if goal_attitude is None
+        else window_map(SingleStepProblem(system, s, g, limits=limits), goal_attitude)
+    )
+    single = quick if quick is not None else single_step_range(system, s, g, goal_attitude, settings, limits)
     if single.feasible:
         keeps = "" if band.is_full else f" and keeps {band_names(system, limits)}"
         verdict, reason = Verdict.SINGLE_STEP, f"one smooth step satisfies |x(w)| <= 1{keeps}"

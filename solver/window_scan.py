@@ -25,13 +25,13 @@ import numpy.typing as npt
 
 from solver.bounds import Interval
 from solver.dynamics import arm_loads, base_acceleration, elbow_rates, joint_torques
-from solver.feasibility import SingleStepRange
 from solver.joint_limits import XBand
 from solver.objectives import Criterion, NlpRefs
 from solver.polynomial import quintic
 from solver.problem import AttitudeWindow
 from solver.result import PlanStatus
 from solver.single_step import SingleStepProblem
+from solver.step_range import SingleStepRange
 from solver.step_slots import best_point
 from solver.theta_range import EndKind, theta0_range_ends
 
