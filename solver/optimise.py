@@ -55,10 +55,10 @@ __all__ = ["QUADRATURE_TOL", "OptimiseOutcome", "optimise_single_step", "peak_gr
 #: The exact path's ∫τ² (Gauss–Legendre) must agree with the core's dense one this closely (relative).
 QUADRATURE_TOL = 1e-6
 WINDOW_SLOTS = True
-#: With a window, the epigraph variable starts this far (relative) above the rows at the 2-D scan's
-#: start, not SLOT_HEADROOM: 7.5 IPOPT iterations per bench request instead of 9.0 with 1e-2 (1e-3: 8.0,
-#: 1e-5: 7.8).
-WINDOW_HEADROOM = 1e-4
+#: With a window, the epigraph variable starts this far (relative) above the rows' peak estimates at the
+#: scan's start: 7.5 IPOPT iterations per bench request instead of 9.0 with the 1% of epigraph_start
+#: (1e-3: 8.0, 1e-5: 7.8).
+WINDOW_EPIGRAPH = 1e-4
 
 
 @dataclass(frozen=True)
@@ -192,8 +192,8 @@ def optimise_single_step(
         )
         t_nlp = balanced_duration(duration, p0)
     start_z = list(z0)
+    refs = limit_refs(tref, rlim)
     if windowed:
-        refs = limit_refs(tref, rlim)
         scanned = window_start(
             problem, (t_lo, t_hi), shrunk,
             WindowScan(criterion(key.objective), refs, key.torque_limits, key.rate_limits, t_nlp),
@@ -205,10 +205,11 @@ def optimise_single_step(
         if exact and not peak_objective:  # P is not used: held at 0
             x0[2] = 0.0
             return x0
-        if exact:  # just above the NLP's own rows at x0 (what it bounds)
+        if exact:  # just above the NLP's own rows at x0 (what it bounds; the 2-D scan's start of a
+            # window is nearer its optimum than the b4 scan's)
             assert nlp.merit is not None
             top = float(nlp.merit(x0, p)[0])
-            headroom = WINDOW_HEADROOM if windowed else SLOT_HEADROOM
+            headroom = WINDOW_EPIGRAPH if windowed else SLOT_HEADROOM
             x0[2] = min(top * (1.0 + headroom) + 1e-12, 1e300) if math.isfinite(top) else 1e300
             return x0
         tau0, rate0 = nlp.profile(x0, p)
@@ -250,14 +251,14 @@ def optimise_single_step(
         x_slots = XSlots(path_of, shrunk) if key.x_slots else None
         curves = SlotCurves(tref, rlim, key.rate_limits) if rows else None
         ends = [] if windowed else [segment_of(np.asarray([w, start_z[1]])) for w in (0.0, 1.0)]
-        scan = None  # with a window the 2-D scan gave the start (solver.window_scan)
-        if curves is not None and not windowed and all(isinstance(seg, QuarticSegment) for seg in ends):
+        scan = None  # with a window, the 2-D scan above started the NLP
+        if curves is not None and ends and all(isinstance(seg, QuarticSegment) for seg in ends):
             low, high = (seg for seg in ends if isinstance(seg, QuarticSegment))
             flags = (key.torque_limits, key.rate_limits)
-            scan = BoxMerit(low, high, criterion(key.objective), limit_refs(tref, rlim), flags, curves)
+            scan = BoxMerit(low, high, criterion(key.objective), refs, flags, curves)
         z = solve_slots(
-            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box, scan=scan,
-            segment=segment_of, rows=nlp.rows, curves=curves,
+            nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box,
+            scan=scan, segment=segment_of, rows=nlp.rows, curves=curves,
             x_slots=x_slots, epigraph=epigraph, bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},
             params=lambda taus, own, x: params(settings.margin, taus, own, x),
         )  # fmt: skip

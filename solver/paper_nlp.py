@@ -92,8 +92,8 @@ class PaperNlp:
         # ~0.05 ms; the θ0_fin-fixed solve, ~6 iterations, every 8th)
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
         options = settings.ipopt_options()
-        if key.exact:  # each starts at a scan of all its variables (with a window: solver.window_scan)
-            options = slot_options(options, scanned=True)
+        if key.exact:
+            options = slot_options(options)
         if key.exact and not key.x_slots:  # θ0_fin fixed: a parameter, not a variable
             theta = {"x": ca.vertcat(z[0], z[2]), "p": ca.vertcat(p, z[1]), "f": obj, "g": gg}
             self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=8)

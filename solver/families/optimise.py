@@ -13,25 +13,16 @@ import numpy.typing as npt
 from solver import nlp as driver
 from solver import nlp_step as step
 from solver.errors import InputError
-from solver.families.algebra import (
-    FamilyShape,
-    Profile,
-    ca_root,
-    derivative,
-    horner,
-    profile,
-    s_coefficients,
-    u_coefficients,
-)
+from solver.families.algebra import FamilyShape
+from solver.families.general import PolynomialFamily
 from solver.families.outcome import FamilyOutcome, finish_segment, range_miss, unit_segment, warm_epigraph
+from solver.families.peak_rows import cluster_tops, peak_grid_clusters, peak_grid_uniform
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
-from solver.model import Coefficients
 from solver.objectives import NlpRefs, criterion
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
 from solver.single_step import SingleStepProblem
-from solver.transform import x_of_v
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -70,6 +61,7 @@ class _Structure:
     peak_nodes: int  # time nodes passed as parameters, for peaks and limits (0: none)
     q1_range: bool = False  # rows q1_lo <= θ1 − θ0 <= q1_hi on the time nodes
     ranges: bool = False  # joint ranges or a keep-out disc: the end rows of solver.nlp_step.edge_rows
+    clusters: int = 0  # rows on the parabola tops of the peak nodes' clusters (see _Nlp)
 
 
 def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
@@ -88,10 +80,14 @@ class _Nlp:
     the richer families' torques ramp up from zero, and integrate the smooth torque profiles to near
     machine precision. Peak objectives (the squared epigraph P >= (τj/ref_j)²; min_time also
     P >= (q̇j/q̇max_j)⁴, so that T* = T P^¼) and the limits hold on the parameter nodes: uniform first,
-    then refined onto the peaks of the first solution.
+    then refined onto the peaks of the first solution (:func:`solver.nlp_step.peak_grid`: its uniform
+    part, then three instants around each peak). With ``key.clusters``, each such cluster also has a
+    row on the top of the parabola through its three values (:func:`cluster_tops`), so the optimum
+    cannot hide a peak between the instants (measured: the dense peak exceeded the epigraph by 0.1-0.8%
+    without them). ``coarse``: built with :func:`solver.nlp.coarse_options` (the peak-locating stage).
     """
 
-    def __init__(self, key: _Structure, settings: SolverSettings) -> None:
+    def __init__(self, key: _Structure, settings: SolverSettings, coarse: bool = False) -> None:
         self.key = key
         shape = key.shape
         self.peak = key.objective is not Objective.MIN_TORQUE_SQUARED
@@ -99,7 +95,9 @@ class _Nlp:
         z = ca.SX.sym("z", self.n_z)
         self.params = params = step.step_params(key.peak_nodes)
         p = params.sym
-        member = _member(key, z, params)
+        n_u, n_w = shape.u_free, shape.w_extra
+        free = [z[i] * params["coef_scale"] for i in range(n_u)] + [z[n_u + j] * _W_SCALE for j in range(n_w)]
+        member = PolynomialFamily(shape).symbolic(params, free, z[n_u + n_w])
         tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
         tlim1, tlim2 = params["torque_limit"][0], params["torque_limit"][1]
         rlim1, rlim2 = params["rate_limit"][0], params["rate_limit"][1]
@@ -122,10 +120,15 @@ class _Nlp:
             crit = criterion(key.objective)
             refs = NlpRefs((tref1, tref2), (tlim1, tlim2), (rlim1, rlim2))
             terms = crit.peak_terms((tau1, tau2), (rate1, rate2), refs, key.rate_limits)
+            rows = crit.limit_terms((tau1, tau2), (rate1, rate2), refs, key.torque_limits, key.rate_limits)
+            if key.clusters:
+                first = peak_grid_uniform(key.peak_nodes)
+                terms = [ca.vertcat(t, cluster_tops(t, first, key.clusters)) for t in terms]
+                rows = [ca.vertcat(r, cluster_tops(r, first, key.clusters)) for r in rows]
             if terms:
                 g += [t - epi for t in terms]
                 grid_cost = ca.mmax(ca.vertcat(*terms))
-            g += crit.limit_terms((tau1, tau2), (rate1, rate2), refs, key.torque_limits, key.rate_limits)
+            g += rows
             if key.q1_range:
                 q1 = member.q1(prof, params["w_in"])
                 g += [params["q1_range"][0] - q1, q1 - params["q1_range"][1]]
@@ -133,10 +136,11 @@ class _Nlp:
             g += step.edge_rows(member.k, params, (member.x_w(0.0), member.x_w(1.0)))
         xs = member.x(ca.vertcat(*xis))
         gg = ca.vertcat(xs - params["x_hi"], params["x_lo"] - xs, *g)
+        options = {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)}
         self.nlp = driver.Nlp(
-            f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}",
+            f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}{'_coarse' * coarse}",
             {"x": z, "p": p, "f": obj, "g": gg},
-            {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)},
+            driver.coarse_options(options) if coarse else options,
             check_every=2,
         )
         self.lock = self.nlp.lock
@@ -144,59 +148,13 @@ class _Nlp:
         self.check = ca.Function("check", [z, p], [grid_cost, ca.mmax(gg)])
 
 
-@dataclass(frozen=True)
-class _Member:
-    """The symbolic family member of an NLP: its profile at given nodes, and x at given ξ."""
-
-    k: Coefficients
-    h: Any
-    sigma: Any
-    duration: Any
-    ucoef: list[Any]
-    scoef: list[Any]
-
-    def __call__(self, nodes: Any) -> Profile:
-        return profile(self.k, self.h, self.sigma, self.duration, self.ucoef, self.scoef, nodes, ca_root)
-
-    def x(self, xi: Any) -> Any:
-        """x = cos q2 at ξ."""
-        return x_of_v(self.k, -horner(derivative(self.ucoef), xi) / self.h)
-
-    def x_w(self, xi: Any) -> Any:
-        """dx/dw at ξ (w = w_in + h ξ)."""
-        ddu = derivative(derivative(self.ucoef))
-        return -horner(ddu, xi) / (self.h * self.h) / (2.0 * self.k.alpha3)
-
-    def q1(self, prof: Profile, w_in: Any) -> Any:
-        """The shoulder angle q1 = θ1 − θ0 along ``prof`` (θ1 = w_in + h ξ)."""
-        return step.shoulder_angle(
-            self.k, w_in + self.h * prof.xi, horner(self.ucoef, prof.xi), prof.x, prof.s2
-        )
-
-
-def _member(key: _Structure, z: Any, params: driver.Params) -> _Member:
-    shape = key.shape
-    alpha = params["alpha"]
-    k = Coefficients(alpha[0], alpha[1], alpha[2], alpha[3], 0.0, 0.0, 0.0, 0.0, 0.0)
-    h, u_in, v_in, v_fin = (params[n] for n in ("h", "u_in", "v_in", "v_fin"))
-    u_fin_rest, sigma, a_scale, duration = (
-        params[n] for n in ("u_fin_rest", "sigma", "coef_scale", "duration")
-    )
-    a = [z[i] * a_scale for i in range(shape.u_free)]
-    c = [z[shape.u_free + j] * _W_SCALE for j in range(shape.w_extra)]
-    theta0_final = z[shape.u_free + shape.w_extra]
-    u_fin = k.alpha0 * theta0_final + u_fin_rest
-    ucoef = u_coefficients(shape.u_degree, (u_in, -h * v_in, u_fin, -h * v_fin), a)
-    return _Member(k, h, sigma, duration, ucoef, s_coefficients(shape.w_extra, c))
-
-
 def family_solver_builds() -> int:
     """How many family NLPs have been built in this process (a solver is never built per request)."""
     return driver.solver_builds("family")
 
 
-def _nlp(key: _Structure, settings: SolverSettings) -> _Nlp:
-    return driver.cached("family", (key, settings), lambda ks: _Nlp(*ks))
+def _nlp(key: _Structure, settings: SolverSettings, coarse: bool = False) -> _Nlp:
+    return driver.cached("family", (key, settings, coarse), lambda ks: _Nlp(*ks))
 
 
 def _a_scale(problem: SingleStepProblem) -> float:
@@ -253,7 +211,11 @@ def optimise_family(
         q1_range=limits.q1 is not None,
         ranges=limits.has_ranges,
     )
+    if peak:
+        key = replace(key, clusters=peak_grid_clusters(key.peak_nodes))
     nlp = _nlp(key, settings)
+    # a peak objective's uniform stage only locates the peaks: solved to coarse tolerances
+    locate = _nlp(key, settings, coarse=True) if peak else None
     a_scale = _a_scale(problem)
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
@@ -314,6 +276,7 @@ def optimise_family(
         params=lambda m, taus: base(m, uniform if taus is None else taus),
         refine=refine if key.peak_nodes else None, epigraph=epigraph, accept=certified,
         bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0}, locked=locked,
+        coarse=None if locate is None else locate.nlp,
     )  # fmt: skip
     cost0, gmax0, nlp_cost, gmax = checks["cost0"], checks["gmax0"], checks["cost"], checks["gmax"]
     # For ∫τ² the Gauss–Legendre cost is the dense one (to ~1e-9), so a clearly better NLP optimum than
