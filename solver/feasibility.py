@@ -259,8 +259,9 @@ def feasibility(
     ``goal_attitude`` frees the final attitude within a window (``AttitudeWindow.free()``: entirely);
     None asks for the goal's θ0 exactly. A window's single-step map is the closed-form one of
     :func:`~solver.window_scan.window_map` (the exact θ0_fin range of docs/method.md fact 9; the same
-    range as the LP-started one of :func:`single_step_range`, which answers its odd cases). Unreachable attitudes are answers (verdict ``infeasible``), not
-    errors; invalid input raises :class:`~solver.errors.InputError`. Beyond the tight bounds, the verdict
+    range as the LP-started one of :func:`single_step_range`, which answers its odd cases).
+    Unreachable attitudes are answers (verdict ``infeasible``), not errors; invalid input raises
+    :class:`~solver.errors.InputError`. Beyond the tight bounds, the verdict
     is ``multi_step`` when ``allow_cycles`` and some count of cycles (sweeps <= ``max_sweep`` [rad])
     reaches the goal; ``attitude`` ORIENTATION reports on the cheapest equivalent θ0 (θ0 + 2πm).
     """

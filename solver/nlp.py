@@ -97,8 +97,9 @@ SLOT_VIOL_TOL = 1e-9
 #: to 1e-9; dropping the residual check and the iterative refinement as well saved 3.5% more, but made
 #: some hard random requests of tests/solver/test_planner.py take twice the iterations).
 _SMALL_SYSTEMS: dict[str, Any] = {"ipopt.mumps_permuting_scaling": 0, "ipopt.mumps_scaling": 0}
-#: The barrier parameter the active-set NLPs start from (:func:`slot_options`).
-SLOT_MU = 1e-8
+#: The barrier parameter the active-set NLPs start from (:func:`slot_options`): IPOPT's floor
+#: (``mu_min``), so that no iteration only lowers it.
+SLOT_MU = 1e-11
 #: The active-set NLPs' epigraph starts this much (relative) above the largest of their rows at the start.
 SLOT_HEADROOM = 1e-2
 
@@ -107,13 +108,14 @@ def slot_options(options: Mapping[str, Any]) -> dict[str, Any]:
     """``options`` (:func:`ipopt_options`) for the active-set NLPs: constraints met to SLOT_VIOL_TOL,
     and the barrier of a start near the optimum. Their start is the best point of a scan of every
     variable (b4, and θ0_fin when free: solver.window_scan), strictly inside (its epigraph above its
-    rows), so IPOPT starts with a small barrier parameter, SLOT_MU, decreased monotonically, and leaves
-    the start where it is rather than pushing it into the interior (bound pushes of 1e-8); the
-    adaptive rule's quality-function search took half of each iteration on these 2-variable problems.
-    Measured on 42 requests: 6.0 iterations per min_peak_torque plan (8.1 from 1e-5, 8.4 with the
-    adaptive rule), every optimum within 1e-9 of those; on 32 window requests 8.9 instead of 9.8 (from
-    1e-5). Before the window had its 2-D scan, a barrier this small took up to five times the
-    iterations on hard random window requests (tests/solver/test_planner.py's seeded requests)."""
+    rows), so IPOPT starts with the barrier at its floor, SLOT_MU (Newton steps on the KKT conditions
+    from the start), and leaves the start where it is rather than pushing it into the interior (bound
+    pushes of 1e-8); the adaptive rule's quality-function search took half of each iteration on these
+    2-variable problems. Measured on 42 requests: 5.3 IPOPT iterations per min_peak_torque plan (6.0
+    from a barrier of 1e-8, which then needs an iteration to lower it; 8.1 from 1e-5 before the scans
+    of docs/method.md fact 10), every optimum within 1e-9 of those; the seeded random requests of
+    tests/solver/test_planner.py: 1256 iterations in all and at most 118 per request (1275 and 62 from
+    1e-8)."""
     start = {
         f"ipopt.{name}": 1e-8 for name in ("bound_push", "bound_frac", "slack_bound_push", "slack_bound_frac")
     }

@@ -44,7 +44,7 @@ from solver.segments import QuarticSegment, Segment, Trajectory
 from solver.single_step import SingleStepProblem
 from solver.slot_rows import X_SLOTS, slot_count
 from solver.step_rescue import into_exact_interval, range_miss, scalar_search
-from solver.step_slots import BoxMerit, SlotCurves, XSlots, solve_slots
+from solver.step_slots import BoxMerit, SlotCurves, XSlots, solve_slots, step_loads
 from solver.window_scan import WindowScan, window_start
 
 FloatArray = np.ndarray[Any, np.dtype[np.float64]]
@@ -185,11 +185,12 @@ def optimise_single_step(
     run = Run()
     limited = limits.torque is not None or limits.joint_rate is not None
     t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
-    if objective is Objective.MIN_TIME or not limited:
-        tau0, rate0 = nlp.profile(z0, params(settings.margin, uniform))
-        p0 = epigraph_start(
-            Objective.MIN_TIME, np.asarray(tau0), np.asarray(rate0), tref, rlim, key.rate_limits
-        )
+    if objective is Objective.MIN_TIME or not limited:  # the start's peaks at the NLP's instants
+        b4_start = float(fixed_b4) if fixed_b4 is not None else float(z0[0]) * b4_scale
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            loads = step_loads(problem.segment(b4_start, float(z0[1]), duration), uniform)
+        tau0, rate0 = np.concatenate(loads[:2]), np.concatenate(loads[2:])
+        p0 = epigraph_start(Objective.MIN_TIME, tau0, rate0, tref, rlim, key.rate_limits)
         t_nlp = balanced_duration(duration, p0)
     start_z = list(z0)
     refs = limit_refs(tref, rlim)

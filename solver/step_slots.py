@@ -44,6 +44,7 @@ __all__ = [
     "XSlots",
     "best_point",
     "solve_slots",
+    "step_loads",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -88,7 +89,7 @@ class SlotCurves:
     def of(self, segment: Segment, taus: FloatArray) -> FloatArray:
         """The normalised curves (one row each) of ``segment`` at normalised instants ``taus``."""
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            return self.normalised(*_loads(segment, taus))
+            return self.normalised(*step_loads(segment, taus))
 
     def normalised(
         self, tau1: FloatArray, tau2: FloatArray, d_q1: FloatArray, d_q2: FloatArray
@@ -101,7 +102,7 @@ class SlotCurves:
         return np.asarray(rows, dtype=float)
 
 
-def _loads(segment: Segment, taus: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+def step_loads(segment: Segment, taus: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """τ1, τ2, q̇1, q̇2 of ``segment`` at normalised instants ``taus`` (the quartic step's
     :meth:`~solver.segments.QuarticSegment.loads`, else its motion's)."""
     t = np.asarray(taus, dtype=float) * segment.duration
