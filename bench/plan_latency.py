@@ -4,7 +4,10 @@ Every latency is also given as a ratio to ``plan_fixed_b4`` (evaluate and sample
 b4, no optimiser) measured in the same run, with the targets of issue 9: every objective with the
 paper family <= 10x, feasibility <= 3x (also with θ0_fin free: ``feasibility_free_attitude``, whose
 report carries the exact θ0_fin range), the (8, 4) family's min_peak_torque <= 100x. The mean IPOPT
-iterations per request are printed too: unlike times, they do not depend on the machine's load.
+iterations per request are printed too: unlike times, they do not depend on the machine's load. So does
+the ``paired`` column less than the ratio of medians: each plan's time over that of the same request's
+fixed_b4 plan timed right before it, the median over the requests (the machine's speed can drift by
+10% during a run, between the fixed_b4 row and the others).
 
 Cases: the paper's examples A and B and a fixed seeded set of 100 random requests (random endpoints on
 the Table 1 system, θ0_fin inside the single-step range so that every objective has a single-step
@@ -132,18 +135,25 @@ def main() -> None:
     }
     failures = 0
     iterations: dict[str, float] = {}
+    paired: dict[str, float] = {}
     for name, kw in objectives.items():
-        lat, iters = [], []
-        for s, g in family_cases if name.startswith("family") else cases:
+        lat, iters, ratios = [], [], []
+        for (s, g), b4 in zip(family_cases if name.startswith("family") else cases, b4s, strict=False):
+            # the same request's fixed_b4 plan right before: a ratio that a change of the machine's
+            # speed during the run does not move
+            floor = timed(partial(solver.plan, s, g, objective=Objective.FIXED_B4, b4=b4))
             t0 = time.perf_counter()
             res = solver.plan(s, g, **request(kw, s, g))  # type: ignore[arg-type]
             lat.append(time.perf_counter() - t0)
+            ratios.append(lat[-1] / floor)
             failures += not res.success
             iters.append(res.solver.iterations if res.solver is not None else 0)
         results[f"plan_{name}"] = summary(lat)
+        paired[f"plan_{name}"] = float(np.median(ratios))
         # IPOPT iterations per request: deterministic, so a change shows even on a busy machine
         iterations[f"plan_{name}"] = float(np.mean(iters))
     results["mean_ipopt_iterations"] = iterations
+    results["paired_ratio_to_fixed_b4"] = paired
     scan = [timed(partial(dense_scan, s, g)) for s, g in cases[: 2 + args.scan_cases]]
     results["baseline_dense_scan"] = summary(scan)
     base = float(np.median(scan))
@@ -155,7 +165,8 @@ def main() -> None:
     results.update(cycles)
     unit = results["plan_fixed_b4"]["median_ms"]  # type: ignore[index]
     targets = {"feasibility": 3.0, "feasibility_free_attitude": 3.0, "plan_family_8_4_min_peak_torque": 100.0}
-    print(f"{'call':<34}{'median ms':>10}{'p95 ms':>9}{'n':>5}{'x fixed_b4':>11}{'target':>8}{'iters':>7}")
+    print(f"{'call':<34}{'median ms':>10}{'p95 ms':>9}{'n':>5}{'x fixed_b4':>11}{'target':>8}{'iters':>7}"
+          f"{'paired':>8}")  # fmt: skip
     for key, val in list(results.items()):
         if isinstance(val, dict) and "median_ms" in val:
             ratio = val["median_ms"] / unit
@@ -163,8 +174,9 @@ def main() -> None:
             target = targets.get(key, 10.0 if unlimited and key != "plan_fixed_b4" else math.nan)
             results[f"ratio_{key}"] = ratio
             its = iterations.get(key, math.nan)
+            pair = paired.get(key, math.nan)
             print(f"{key:<34}{val['median_ms']:>10.2f}{val['p95_ms']:>9.2f}{val['n']:>5}{ratio:>11.1f}"
-                  f"{target:>8.0f}{its:>7.1f}")  # fmt: skip
+                  f"{target:>8.0f}{its:>7.1f}{pair:>8.1f}")  # fmt: skip
     print(f"plan(min_peak_torque) is {results['speedup_min_peak_torque_vs_scan']:.0f}x faster than the scan")
     for key, val in results.items():
         if key.startswith("ratio_limited_"):
