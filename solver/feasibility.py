@@ -69,7 +69,9 @@ def single_step_range(
     """The feasibility map of single steps for resolved endpoints; ``window`` None fixes θ0_fin.
 
     The reachable θ0_fin range is exact (:func:`~solver.theta_range.exact_theta0_range`, closed form).
-    With a window, one LP (the window blocks of :class:`PolygonMap`) gives the Chebyshev centre of the
+    With a window (and no q1 range), the map is the closed form of
+    :func:`~solver.window_scan.window_map`; otherwise, or where that has no answer (singular, degenerate
+    or unreachable), one LP (the window blocks of :class:`PolygonMap`) gives the Chebyshev centre of the
     polygon. With θ0_fin fixed, the map is the b4 interval, computed exactly
     (:meth:`SingleStepProblem.exact_b4_interval`), and its midpoint is the centre; the LP is solved only
     when that interval is empty. ``limits``: their q2 range and keep-out disc narrow the map
@@ -113,6 +115,12 @@ def single_step_range(
             t_range = exact_theta0_range(problem, Interval(goal.theta0, goal.theta0))
             centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
             return SingleStepRange(True, PlanStatus.OK, "", t_range, exact, centre)
+    if window is not None and (limits is None or limits.q1 is None):
+        # the window's map in closed form (solver.window_scan); the LP answers its odd cases, and with
+        # a q1 range, whose plans (the time-grid NLP) start from the polygon's Chebyshev centre
+        quick = window_map(problem, window)
+        if quick is not None:
+            return quick
     pm = polygon_map(settings.grid)
     pm.load(problem, settings.margin, window if window is not None else AttitudeWindow.free())
     status = pm.solve(fixed=False)
@@ -257,9 +265,7 @@ def feasibility(
     endpoints only: it is nonlinear, not part of the bounds nor of the map.
 
     ``goal_attitude`` frees the final attitude within a window (``AttitudeWindow.free()``: entirely);
-    None asks for the goal's θ0 exactly. A window's single-step map is the closed-form one of
-    :func:`~solver.window_scan.window_map` (the exact θ0_fin range of docs/method.md fact 9; the same
-    range as the LP-started one of :func:`single_step_range`, which answers its odd cases).
+    None asks for the goal's θ0 exactly (the single-step map: :func:`single_step_range`).
     Unreachable attitudes are answers (verdict ``infeasible``), not errors; invalid input raises
     :class:`~solver.errors.InputError`. Beyond the tight bounds, the verdict
     is ``multi_step`` when ``allow_cycles`` and some count of cycles (sweeps <= ``max_sweep`` [rad])
@@ -299,13 +305,7 @@ def feasibility(
         return FeasibilityReport(
             s, g, goal_attitude, d_theta0, bounds, False, check, single, False, verdict, reason, cycles
         )
-    # a window's map in closed form (solver.window_scan; the LP's answers its odd cases)
-    quick = (
-        None
-        if goal_attitude is None
-        else window_map(SingleStepProblem(system, s, g, limits=limits), goal_attitude)
-    )
-    single = quick if quick is not None else single_step_range(system, s, g, goal_attitude, settings, limits)
+    single = single_step_range(system, s, g, goal_attitude, settings, limits)
     if single.feasible:
         keeps = "" if band.is_full else f" and keeps {band_names(system, limits)}"
         verdict, reason = Verdict.SINGLE_STEP, f"one smooth step satisfies |x(w)| <= 1{keeps}"

@@ -33,7 +33,6 @@ from solver.segments import Trajectory
 from solver.single_step import SingleStepProblem
 from solver.three_step import plan_three_step_optimised
 from solver.validation import check_ranges, check_request
-from solver.window_scan import window_map
 
 __all__ = ["PlanningProblem", "plan", "plan_single_step", "plan_three_step"]
 
@@ -228,7 +227,7 @@ class PlanningProblem:
         exact = None
         if self.goal_attitude is None and not (problem.singular_start or problem.singular_end):
             # θ0_fin fixed: the feasibility map is the b4 interval, computed exactly (tangency roots);
-            # its midpoint is its Chebyshev centre. The LP serves the refusals (and a window's odd cases).
+            # its midpoint is its Chebyshev centre. A window's map: single_step_range.
             # a richer family may keep limits no quartic step keeps: it starts from the unlimited map
             mapped = problem if self.shape.is_paper else SingleStepProblem(self.system, start, goal)
             exact = PaperFamily().b4_interval(mapped, goal.theta0)
@@ -237,14 +236,7 @@ class PlanningProblem:
             feas = SingleStepRange(True, PlanStatus.OK, "", None, exact, centre)
         else:
             limits = self.limits if self.shape.is_paper else None
-            window = self.goal_attitude
-            # the window's map without the LP (solver.window_scan), else the LP's
-            quick = self.shape.is_paper and self.limits.q1 is None
-            windowed = window_map(problem, window) if window is not None and quick else None
-            if windowed is not None:
-                feas = windowed
-            else:
-                feas = single_step_range(self.system, start, goal, window, self.settings, limits)
+            feas = single_step_range(self.system, start, goal, self.goal_attitude, self.settings, limits)
         if not feas.feasible or feas.centre is None:
             status = feas.status if feas.status is not PlanStatus.OK else PlanStatus.NO_SINGLE_STEP_SOLUTION
             if status is PlanStatus.OUTSIDE_BOUNDS:
