@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
 from typing import Protocol
@@ -148,28 +149,35 @@ class QuarticSegment:
 
 
 class QuarticPencil:
-    """The steps between two quartic steps ``low`` and ``high`` of the same ends, timing and branch
-    (steps of one θ0_fin that differ in b4 only), at local instants ``t``: the step of weight w has
-    b4 = b4_low + w (b4_high − b4_low). x and its ω-derivatives are affine in b4 (docs/method.md fact 1),
-    so :meth:`loads` of many steps costs array arithmetic only; what does not depend on w (the time law,
-    both ends' x) is computed once here (the active-set NLP's scan, solver.step_slots)."""
+    """The steps ``base`` + Σ w_i (``directions[i]`` − ``base``) of quartic steps with the same ends of
+    q2, timing and branch, at local instants ``t``: x and its ω-derivatives are affine in (b4, θ0_fin)
+    (docs/method.md fact 1), so :meth:`loads` of many steps costs array arithmetic only; what does not
+    depend on the weights (the time law, every step's x) is computed once here. The active-set NLPs'
+    scans use it: along b4 with θ0_fin fixed (one direction, solver.step_slots), and over (b4, θ0_fin)
+    in a window (two, solver.window_scan)."""
 
-    def __init__(self, low: QuarticSegment, high: QuarticSegment, t: FloatArray) -> None:
-        self.low = low
-        p = low.path
-        s, ds, dds = _timing(t, low.duration)
+    def __init__(self, base: QuarticSegment, directions: Sequence[QuarticSegment], t: FloatArray) -> None:
+        self.base = base
+        p = base.path
+        s, ds, dds = _timing(t, base.duration)
         omega = p.h * s
         self._rates = (p.h * ds, p.h * dds)
-        self._base = p.x(omega)
-        self._slope = tuple(b - a for a, b in zip(self._base, high.path.x(omega), strict=True))
+        self._at = p.x(omega)
+        self._slopes = [
+            tuple(b - a for a, b in zip(self._at, d.path.x(omega), strict=True)) for d in directions
+        ]
 
     def loads(self, weights: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """τ1, τ2 [N m] and q̇1, q̇2 [rad/s] of the steps of ``weights``, one row per weight."""
-        w = np.asarray(weights, dtype=float)[:, None]
-        x, dx, ddx = (a + w * d for a, d in zip(self._base, self._slope, strict=True))
+        """τ1, τ2 [N m] and q̇1, q̇2 [rad/s] of the steps of ``weights`` (one row per step, a column per
+        direction; a vector for one direction), one row per step."""
+        w = np.asarray(weights, dtype=float).reshape(-1, len(self._slopes))
+        x, dx, ddx = self._at
+        for i, (sx, sdx, sddx) in enumerate(self._slopes):
+            wi = w[:, i : i + 1]
+            x, dx, ddx = x + wi * sx, dx + wi * sdx, ddx + wi * sddx
         d_omega, dd_omega = self._rates
-        c2, s2, d_q2, dd_q2 = self.low._elbow_at(x, dx, ddx, d_omega, dd_omega)
-        _, tau1, tau2, d_q1 = arm_loads(self.low.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
+        c2, s2, d_q2, dd_q2 = self.base._elbow_at(x, dx, ddx, d_omega, dd_omega)
+        _, tau1, tau2, d_q1 = arm_loads(self.base.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
         return tau1, tau2, d_q1, d_q2
 
 

@@ -257,7 +257,7 @@ class BoxMerit:
         limits: tuple[bool, bool],
         curves: SlotCurves,
     ) -> None:
-        self.pencil = QuarticPencil(low, high, _PLACE_T * low.duration)
+        self.pencil = QuarticPencil(low, (high,), _PLACE_T * low.duration)
         self.criterion, self.refs, self.limits, self.curves = criterion, refs, limits, curves
 
     def __call__(self, zs: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

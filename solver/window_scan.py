@@ -24,12 +24,11 @@ import numpy as np
 import numpy.typing as npt
 
 from solver.bounds import Interval
-from solver.dynamics import arm_loads, base_acceleration, elbow_rates, joint_torques
 from solver.joint_limits import XBand
 from solver.objectives import Criterion, NlpRefs
-from solver.polynomial import quintic
 from solver.problem import AttitudeWindow
 from solver.result import PlanStatus
+from solver.segments import QuarticPencil, QuarticSegment
 from solver.single_step import SingleStepProblem
 from solver.step_range import SingleStepRange
 from solver.step_slots import best_point
@@ -86,46 +85,22 @@ class _Intervals:
 
 
 class _Curves:
-    """The quartic's coefficients as affine functions of (b4, θ0_fin) and the time grid's quintic: the
-    squared curves of many points (b4, θ0_fin) at once."""
+    """The steps of many points (b4, θ0_fin) at once on a time grid (a
+    :class:`~solver.segments.QuarticPencil` from (0, 0) towards (1, 0) and (0, 1)), and the NLP's
+    terms from their curves' squares."""
 
-    def __init__(self, problem: SingleStepProblem, scan: WindowScan, instants: int) -> None:
-        self.problem, self.scan = problem, scan
+    def __init__(self, pencil: QuarticPencil, scan: WindowScan, instants: int) -> None:
+        self.pencil, self.scan = pencil, scan
         self.times = np.linspace(0.0, 1.0, instants)
-        s, ds, dds = quintic(self.times)
-        base = np.asarray(problem.path(0.0, 0.0).shifted)
-        self.base = base[:3]
-        self.d_b4 = (np.asarray(problem.path(1.0, 0.0).shifted) - base)[:3]
-        self.d_theta = (np.asarray(problem.path(0.0, 1.0).shifted) - base)[:3]
-        self.c1 = float(base[3])
-        h, t = problem.h, scan.duration
-        self.omega = h * s[None, :]
-        self.d_omega, self.dd_omega = h * ds[None, :] / t, h * dds[None, :] / t**2
 
     def terms(self, b4: FloatArray, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """(objective, largest limit term) of the points (b4, θ0_fin), as the NLP's merit states them,
         from the curves' squares on the time grid (peak squares refined by a parabola at the largest
         node; ∫(τ1² + τ2²) dt by the trapezoid rule for an integral criterion)."""
-        coef = self.base + b4[:, None] * self.d_b4 + theta[:, None] * self.d_theta
-        q4, q3, q2 = coef[:, 0:1], coef[:, 1:2], coef[:, 2:3]
-        k, omega, scan = self.problem.k, self.omega, self.scan
-        scale = 1.0 / (2.0 * k.alpha3)
-        x = (-(self.c1 + omega * (2.0 * q2 + omega * (3.0 * q3 + omega * 4.0 * q4))) - k.alpha1) * scale
-        dx = -(2.0 * q2 + omega * (6.0 * q3 + omega * 12.0 * q4)) * scale
-        ddx = -(6.0 * q3 + omega * 24.0 * q4) * scale
+        scan = self.scan
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            c2 = np.clip(x, -1.0, 1.0)
-            s2 = self.problem.sigma * np.sqrt(np.maximum(0.0, 1.0 - c2 * c2))
-            d_q2, dd_q2 = elbow_rates(c2, dx, ddx, s2, self.d_omega, self.dd_omega)
-            if scan.rate_limits:
-                _, tau1, tau2, d_q1 = arm_loads(k, c2, s2, self.d_omega, self.dd_omega, d_q2, dd_q2)
-                curves = np.stack((tau1, tau2, d_q1, d_q2))
-            else:  # the rates carry no rows
-                dd_theta0 = base_acceleration(k, c2, s2, self.d_omega, self.dd_omega, d_q2, dd_q2)
-                tau1, tau2 = joint_torques(
-                    k, c2, s2, dd_theta0, self.d_omega, self.dd_omega, self.dd_omega + dd_q2
-                )
-                curves = np.stack((tau1, tau2))
+            tau1, tau2, d_q1, d_q2 = self.pencil.loads(np.column_stack((b4, theta)))
+            curves = np.stack((tau1, tau2, d_q1, d_q2) if scan.rate_limits else (tau1, tau2))
             squares = curves * curves
             peaks = list(_peak(squares))
             tau, rates = peaks[:2], peaks[2:] if scan.rate_limits else [peaks[0] * 0.0] * 2
@@ -160,7 +135,16 @@ def window_start(
     when no θ0_fin line has a b4 interval."""
     t_lo, t_hi = thetas
     intervals = _Intervals(problem, band)
-    curves = {n: _Curves(problem, scan, n) for n in {level[2] for level in LEVELS}}
+    corners = [
+        problem.segment(b4, theta, scan.duration) for b4, theta in ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0))
+    ]
+    if not all(isinstance(seg, QuarticSegment) for seg in corners):
+        return None  # the locked step of a degenerate problem: nothing to scan
+    base, *directions = (seg for seg in corners if isinstance(seg, QuarticSegment))
+    curves = {
+        n: _Curves(QuarticPencil(base, directions, np.linspace(0.0, scan.duration, n)), scan, n)
+        for n in {level[2] for level in LEVELS}
+    }
     best: tuple[float, float, float] | None = None  # (θ0_fin, fraction, b4)
     t_step, f_step = 0.5 * (t_hi - t_lo), 0.5
     t_mid, f_mid = 0.5 * (t_lo + t_hi), 0.5

@@ -41,7 +41,7 @@ def test_a_pencils_loads_are_the_loads_of_each_step() -> None:
     assert isinstance(low, QuarticSegment) and isinstance(high, QuarticSegment)
     weights = np.array([0.05, 0.3, 0.5, 0.77, 0.95])
     t = np.linspace(0.0, 10.0, 57)
-    got = QuarticPencil(low, high, t).loads(weights)
+    got = QuarticPencil(low, (high,), t).loads(weights)
     for row, w in enumerate(weights):
         motion = prob.segment(interval.lo + w * (interval.hi - interval.lo), g.theta0, 10.0).evaluate(t)
         for value, want in zip(got, (motion.tau1, motion.tau2, motion.d_q1, motion.d_q2), strict=True):
