@@ -62,6 +62,7 @@ class _Structure:
     q1_range: bool = False  # rows q1_lo <= θ1 − θ0 <= q1_hi on the time nodes
     ranges: bool = False  # joint ranges or a keep-out disc: the end rows of solver.nlp_step.edge_rows
     clusters: int = 0  # rows on the parabola tops of the peak nodes' clusters (see _Nlp)
+    lean: bool = False  # no rows of the peak terms at the clusters' own instants (see _Nlp)
 
 
 def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
@@ -84,7 +85,11 @@ class _Nlp:
     part, then three instants around each peak). With ``key.clusters``, each such cluster also has a
     row on the top of the parabola through its three values (:func:`cluster_tops`), so the optimum
     cannot hide a peak between the instants (measured: the dense peak exceeded the epigraph by 0.1-0.8%
-    without them). ``coarse``: built with :func:`solver.nlp.coarse_options` (the peak-locating stage).
+    without them). ``key.lean`` leaves out the plain rows at the clusters' own instants: a cluster's top
+    is at least each of its three values, so the feasible set is the same (on the bench's (8, 4)
+    requests the same optima to 6e-10, about 9% less time per plan). ``coarse``: built with
+    :func:`solver.nlp.coarse_options` (the peak-locating stage; without ``lean``, which changes its
+    path).
     """
 
     def __init__(self, key: _Structure, settings: SolverSettings, coarse: bool = False) -> None:
@@ -123,8 +128,9 @@ class _Nlp:
             rows = crit.limit_terms((tau1, tau2), (rate1, rate2), refs, key.torque_limits, key.rate_limits)
             if key.clusters:
                 first = peak_grid_uniform(key.peak_nodes)
-                terms = [ca.vertcat(t, cluster_tops(t, first, key.clusters)) for t in terms]
-                rows = [ca.vertcat(r, cluster_tops(r, first, key.clusters)) for r in rows]
+                keep = first if key.lean else key.peak_nodes
+                terms = [ca.vertcat(t[:keep], cluster_tops(t, first, key.clusters)) for t in terms]
+                rows = [ca.vertcat(r[:keep], cluster_tops(r, first, key.clusters)) for r in rows]
             if terms:
                 g += [t - epi for t in terms]
                 grid_cost = ca.mmax(ca.vertcat(*terms))
@@ -213,9 +219,9 @@ def optimise_family(
     )
     if peak:
         key = replace(key, clusters=peak_grid_clusters(key.peak_nodes))
-    nlp = _nlp(key, settings)
     # a peak objective's uniform stage only locates the peaks: solved to coarse tolerances
     locate = _nlp(key, settings, coarse=True) if peak else None
+    nlp = _nlp(replace(key, lean=peak), settings)
     a_scale = _a_scale(problem)
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)

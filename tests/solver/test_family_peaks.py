@@ -45,6 +45,19 @@ def test_cluster_tops_are_the_top_of_the_parabola_over_the_cluster(
     assert top == pytest.approx(_parabola_max(values, 0.01), rel=1e-9)
 
 
+def test_cluster_tops_bound_the_clusters_own_values() -> None:
+    """The lean refined NLP leaves out the rows at the clusters' instants: each top is at least each of
+    its three values (random clusters, concave, convex and flat ones; to round-off: the larger end value
+    is recomputed as c₀ + |a| − d/2), so its feasible set is the same."""
+    rng = np.random.default_rng(3)
+    values = rng.normal(size=(2000, 3))
+    values[:100] = values[:100, :1]  # one instant repeated
+    values[100:200, 2] = values[100:200, 0]  # symmetric
+    term = ca.DM(values.ravel())
+    tops = np.asarray(ca.evalf(cluster_tops(term, 0, values.shape[0]))).ravel()
+    assert np.all(tops >= values.max(axis=1) - 1e-15 * np.abs(values).max(axis=1))
+
+
 def test_peak_grid_puts_the_clusters_where_the_rows_expect_them() -> None:
     """The NLP reads three evenly spaced instants per cluster after peak_grid's uniform part."""
     start, goal = CASES["A"]
