@@ -87,7 +87,7 @@ class _Nlp:
     cannot hide a peak between the instants (measured: the dense peak exceeded the epigraph by 0.1-0.8%
     without them). ``key.lean`` leaves out the plain rows at the clusters' own instants: a cluster's top
     is at least each of its three values, so the feasible set is the same (on the bench's (8, 4)
-    requests the same optima to 6e-10, about 9% less time per plan). ``coarse``: built with
+    requests the same optima to 6.6e-10, 9-11% less time per plan). ``coarse``: built with
     :func:`solver.nlp.coarse_options` (the peak-locating stage; without ``lean``, which changes its
     path).
     """
