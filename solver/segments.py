@@ -167,6 +167,15 @@ class QuarticPencil:
             tuple(b - a for a, b in zip(self._at, d.path.x(omega), strict=True)) for d in directions
         ]
 
+    def part(self, instants: slice) -> QuarticPencil:
+        """The same pencil at the instants ``instants`` of its own (the same numbers, no recomputation)."""
+        out = object.__new__(QuarticPencil)
+        out.base = self.base
+        out._rates = (self._rates[0][instants], self._rates[1][instants])
+        out._at = _columns(self._at, instants)
+        out._slopes = [_columns(slope, instants) for slope in self._slopes]
+        return out
+
     def loads(self, weights: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """τ1, τ2 [N m] and q̇1, q̇2 [rad/s] of the steps of ``weights`` (one row per step, a column per
         direction; a vector for one direction), one row per step."""
@@ -179,6 +188,13 @@ class QuarticPencil:
         c2, s2, d_q2, dd_q2 = self.base._elbow_at(x, dx, ddx, d_omega, dd_omega)
         _, tau1, tau2, d_q1 = arm_loads(self.base.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
         return tau1, tau2, d_q1, d_q2
+
+
+def _columns(
+    values: tuple[FloatArray, FloatArray, FloatArray], instants: slice
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """x, dx/dω and d²x/dω² at the instants ``instants`` of their own."""
+    return values[0][instants], values[1][instants], values[2][instants]
 
 
 @dataclass(frozen=True)

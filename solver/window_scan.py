@@ -17,6 +17,7 @@ that one solve usually suffices (:func:`solver.step_slots.solve_slots`).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -91,40 +92,76 @@ class _Curves:
 
     def __init__(self, pencil: QuarticPencil, scan: WindowScan, instants: int) -> None:
         self.pencil, self.scan = pencil, scan
-        self.times = np.linspace(0.0, 1.0, instants)
+        self.times = np.linspace(0.0, 1.0, instants) if not scan.criterion.epigraph else np.zeros(0)
 
-    def terms(self, b4: FloatArray, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """(objective, largest limit term) of the points (b4, θ0_fin), as the NLP's merit states them,
-        from the curves' squares on the time grid (peak squares refined by a parabola at the largest
-        node; ∫(τ1² + τ2²) dt by the trapezoid rule for an integral criterion)."""
+    def terms(self, weights: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(objective, largest limit term) of the points (b4, θ0_fin) of ``weights`` (a row each), as the
+        NLP's merit states them, from the curves' squares on the time grid (peak squares refined by a
+        parabola at the largest node; ∫(τ1² + τ2²) dt by the trapezoid rule for an integral criterion)."""
         scan = self.scan
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            tau1, tau2, d_q1, d_q2 = self.pencil.loads(np.column_stack((b4, theta)))
+            tau1, tau2, d_q1, d_q2 = self.pencil.loads(weights)
             curves = np.stack((tau1, tau2, d_q1, d_q2) if scan.rate_limits else (tau1, tau2))
             squares = curves * curves
             peaks = list(_peak(squares))
             tau, rates = peaks[:2], peaks[2:] if scan.rate_limits else [peaks[0] * 0.0] * 2
             crit, refs = scan.criterion, scan.refs
             if crit.epigraph:
-                obj = np.max(np.asarray(crit.squared_peak_terms(tau, rates, refs, scan.rate_limits)), axis=0)
+                obj = _largest(crit.squared_peak_terms(tau, rates, refs, scan.rate_limits))
             else:
                 obj = scan.duration * np.trapezoid(squares[0] + squares[1], self.times, axis=1)
             limit = crit.squared_limit_terms(tau, rates, refs, scan.torque_limits, scan.rate_limits)
-            viol = np.max(np.asarray(limit), axis=0) if limit else np.full(b4.shape, -1.0)
+            viol = _largest(limit) if limit else np.full(weights.shape[0], -1.0)
         return np.asarray(obj, dtype=float), np.asarray(viol, dtype=float)
+
+
+def _largest(terms: list[FloatArray]) -> FloatArray:
+    """The elementwise largest of ``terms`` (NaN where any is NaN, as ``np.max`` over them)."""
+    out = terms[0]
+    for term in terms[1:]:
+        out = np.maximum(out, term)
+    return out
 
 
 def _peak(sq: FloatArray) -> FloatArray:
     """Per curve and point (the first two axes), the largest value over the instants (the last axis),
     raised to the vertex of the parabola through it and its neighbours."""
-    flat = sq.reshape(-1, sq.shape[-1])
-    rows = np.arange(flat.shape[0])
-    i = flat.argmax(axis=1).clip(1, flat.shape[1] - 2)
-    lo, mid, hi = flat[rows, i - 1], flat[rows, i], flat[rows, i + 1]
+    n = sq.shape[-1]
+    flat = sq.reshape(-1)
+    first = np.arange(0, flat.size, n)
+    i = sq.reshape(-1, n).argmax(axis=1)
+    near = first + i.clip(1, n - 2)
+    lo, mid, hi = flat[near - 1], flat[near], flat[near + 1]
     bend = np.maximum(2.0 * mid - lo - hi, 1e-300)
     rise = np.minimum((hi - lo) ** 2 / (8.0 * bend), mid)
-    top = np.maximum(flat.max(axis=1), mid + rise)
+    top = np.maximum(flat[first + i], mid + rise)
     return np.asarray(top.reshape(sq.shape[:-1]), dtype=float)
+
+
+def _spaced(lo: float, hi: float, n: int) -> FloatArray:
+    """``np.linspace(lo, hi, n)`` to the last bit (lo + i·(hi − lo)/(n − 1), the last one hi), without
+    its per-call overhead."""
+    out = np.arange(n, dtype=float) * ((hi - lo) / (n - 1)) + lo
+    out[-1] = hi
+    return out
+
+
+def _level_points(
+    intervals: _Intervals, ts: FloatArray, fs: FloatArray
+) -> tuple[FloatArray, FloatArray] | None:
+    """The lines of ``ts`` that have a b4 interval, and the points (b4, θ0_fin) of a level on them (a
+    row each, line after line, each line at the fractions ``fs`` of its interval); None when no line
+    has one."""
+    lo, hi = intervals.at(ts)
+    ok_line = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
+    if not ok_line.all():
+        if not ok_line.any():
+            return None
+        ts, lo, hi = ts[ok_line], lo[ok_line], hi[ok_line]
+    points = np.empty((ts.size, fs.size, 2))
+    points[:, :, 0] = lo[:, None] + fs * (hi - lo)[:, None]
+    points[:, :, 1] = ts[:, None]
+    return ts, points.reshape(-1, 2)
 
 
 def window_start(
@@ -141,30 +178,30 @@ def window_start(
     if not all(isinstance(seg, QuarticSegment) for seg in corners):
         return None  # the locked step of a degenerate problem: nothing to scan
     base, *directions = (seg for seg in corners if isinstance(seg, QuarticSegment))
-    curves = {
-        n: _Curves(QuarticPencil(base, directions, np.linspace(0.0, scan.duration, n)), scan, n)
-        for n in {level[2] for level in LEVELS}
-    }
+    sizes = sorted({level[2] for level in LEVELS})
+    # one pencil on every level's time grid, each level's the columns of its grid
+    pencil = QuarticPencil(base, directions, np.concatenate([_spaced(0.0, scan.duration, n) for n in sizes]))
+    ends = itertools.accumulate(sizes, initial=0)
+    curves = {n: _Curves(pencil.part(slice(a, a + n)), scan, n) for n, a in zip(sizes, ends, strict=False)}
     best: tuple[float, float, float] | None = None  # (θ0_fin, fraction, b4)
     t_step, f_step = 0.5 * (t_hi - t_lo), 0.5
     t_mid, f_mid = 0.5 * (t_lo + t_hi), 0.5
     for n_theta, n_frac, instants in LEVELS:
-        ts = np.unique(np.clip(np.linspace(t_mid - t_step, t_mid + t_step, n_theta), t_lo, t_hi))
-        fs = np.clip(np.linspace(f_mid - f_step, f_mid + f_step, n_frac + 2)[1:-1], EDGE, 1.0 - EDGE)
-        lo, hi = intervals.at(ts)
-        ok_line = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
-        if not np.any(ok_line):
+        # the lines clipped to the window (the ends may repeat: each once) and the interior fractions
+        ts = np.minimum(np.maximum(_spaced(t_mid - t_step, t_mid + t_step, n_theta), t_lo), t_hi)
+        ts = ts[np.concatenate(([True], ts[1:] != ts[:-1]))]
+        fs = _spaced(f_mid - f_step, f_mid + f_step, n_frac + 2)[1:-1]
+        fs = np.minimum(np.maximum(fs, EDGE), 1.0 - EDGE)
+        level = _level_points(intervals, ts, fs)
+        if level is None:
             if best is None:
                 return None
             break
-        ts, lo, hi = ts[ok_line], lo[ok_line], hi[ok_line]
-        theta = np.repeat(ts, fs.size)
-        frac = np.tile(fs, ts.size)
-        b4 = np.repeat(lo, fs.size) + frac * np.repeat(hi - lo, fs.size)
-        j = best_point(*curves[instants].terms(b4, theta))
+        ts, points = level
+        j = best_point(*curves[instants].terms(points))
         if j is None:
             break
-        best = (float(theta[j]), float(frac[j]), float(b4[j]))
+        best = (float(ts[j // fs.size]), float(fs[j % fs.size]), float(points[j, 0]))
         t_mid, f_mid = best[0], best[1]
         t_step, f_step = 2.0 * t_step / (n_theta - 1), 2.0 * f_step / (n_frac + 1)
     if best is None:
