@@ -12,12 +12,9 @@ shifted, evaluated at their instants).
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import numpy.typing as npt
 
-from solver.segments import Segment
 from solver.slot_rows import PER_CURVE, REACH
 
 __all__ = ["BIAS_TOL", "BIND", "overstated"]
@@ -31,30 +28,28 @@ BIAS_TOL = 1e-6
 
 
 def overstated(
-    of: Any,
     refs: FloatArray,
-    segment: Segment,
     rows: FloatArray,
     slots: tuple[FloatArray, FloatArray],
     maxima: list[tuple[FloatArray, FloatArray]],
+    values: FloatArray,
 ) -> bool:
     """True when a binding row at a current peak slot says more than its curve's maximum near the
-    slot by more than BIAS_TOL. ``of(segment, taus)`` gives the normalised curves at instants,
-    ``refs`` their references (one per curve), ``rows`` the NLP's squares at every slot (a row per
-    curve), ``slots`` the peak slots and their flags (curve after curve), ``maxima`` each curve's
-    refined maxima of the optimum (instants, dense values)."""
+    slot by more than BIAS_TOL. ``refs`` are the curves' references (one per curve), ``rows`` the
+    NLP's squares at every slot (a row per curve), ``slots`` the peak slots and their flags (curve
+    after curve), ``maxima`` each curve's refined maxima of the optimum (instants, dense values) and
+    ``values`` the normalised curves (a row each) at all those instants, curve after curve."""
     taus, own = slots
     n = len(maxima)
     said = np.sqrt(np.maximum(rows[:n], 0.0)) / refs[:n, None]
     ts = [t for t, _ in maxima]
-    values = np.asarray(of(segment, np.concatenate(ts)), dtype=float) if any(t.size for t in ts) else None
     groups = [range(min(2, n)), range(2, n)]
     start = 0
     for c in range(n):
         top = max(float(np.max(said[g, : n * PER_CURVE])) for g in groups if c in g)
         here = slice(c * PER_CURVE, (c + 1) * PER_CURVE)
         near_t = ts[c]
-        near_v = values[c, start : start + near_t.size] if values is not None else np.zeros(0)
+        near_v = values[c, start : start + near_t.size]
         start += near_t.size
         for j in np.flatnonzero(own[here] > 0.5):
             row = float(said[c, c * PER_CURVE + j])

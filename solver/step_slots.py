@@ -219,22 +219,23 @@ def _slots(kept: Kept) -> Slots:
     return taus, own
 
 
-def _missed(curves: SlotCurves, segment: Segment, rows: FloatArray) -> tuple[bool, list[Any]]:
-    """(missed, maxima) of ``segment``: missed when a curve's peak (on the dense grid or at its refined
-    maxima) is above the largest of its ``rows`` (the NLP's values of the squares, curve by curve at
-    every slot) by more than SLOT_TOL of the largest peak, or below it by more than OVER_TOL."""
+def _missed(curves: SlotCurves, segment: Segment, rows: FloatArray) -> tuple[bool, list[Any], FloatArray]:
+    """(missed, maxima, the curves at the maxima's instants, curve after curve) of ``segment``: missed
+    when a curve's peak (on the dense grid or at its refined maxima) is above the largest of its
+    ``rows`` (the NLP's values of the squares, curve by curve at every slot) by more than SLOT_TOL of
+    the largest peak, or below it by more than OVER_TOL."""
     dense = curves.of(segment, _DENSE_T)
     maxima = _refined_maxima(dense)
     at = curves.of(segment, np.concatenate([t for t, _ in maxima]))
     refs = np.asarray([*curves.torque_ref, *curves.rate_ref])[: dense.shape[0], None]
     said = np.sqrt(np.maximum(rows[: dense.shape[0]], 0.0)) / refs
     if not (np.all(np.isfinite(dense)) and np.all(np.isfinite(at)) and np.all(np.isfinite(said))):
-        return True, maxima
+        return True, maxima, at
     top = np.maximum(np.max(dense, axis=1), np.max(at, axis=1, initial=0.0))
     # either way: rows below a peak let the NLP hide it, rows above it (an estimate from a slot on the
     # flank of its peak) bias the optimum; on the optimum's own maxima the estimates are exact
     gap = (top - np.max(said, axis=1)) / (float(np.max(top)) or 1.0)
-    return bool(np.any(gap > SLOT_TOL) or np.any(gap < -OVER_TOL)), maxima
+    return bool(np.any(gap > SLOT_TOL) or np.any(gap < -OVER_TOL)), maxima, at
 
 
 #: What the scan measures of SCAN points z[0] at once: (objective, largest limit term, curves), the
@@ -365,10 +366,10 @@ def solve_slots(
         missed = False
         if curves is not None:
             said = np.asarray(rows(z, p), dtype=float)
-            missed, maxima = _missed(curves, segment(z), said)
+            missed, maxima, at = _missed(curves, segment(z), said)
             if not missed and x_slots is not None:  # θ0_fin free: a binding row above its maximum
                 refs = np.asarray([*curves.torque_ref, *curves.rate_ref])
-                missed = overstated(curves.of, refs, segment(z), said, slots, maxima)
+                missed = overstated(refs, said, slots, maxima, at)
             if missed:
                 kept = _keep(kept, maxima, n_curves)
         if not (missed or x_missed):
