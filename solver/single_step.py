@@ -139,9 +139,9 @@ class SingleStepProblem:
     def x_affine(self, omega: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(A, B, C) with x(ω) = A b4 + B θ0_fin + C at ω = w − w_in (docs/method.md fact 1)."""
         omega = np.asarray(omega, dtype=float)
-        base = np.asarray(self.path(0.0, 0.0).x(omega)[0], dtype=float)
-        a = np.asarray(self.path(1.0, 0.0).x(omega)[0], dtype=float) - base
-        b = np.asarray(self.path(0.0, 1.0).x(omega)[0], dtype=float) - base
+        base = np.asarray(self.path(0.0, 0.0).x_only(omega), dtype=float)
+        a = np.asarray(self.path(1.0, 0.0).x_only(omega), dtype=float) - base
+        b = np.asarray(self.path(0.0, 1.0).x_only(omega), dtype=float) - base
         return a, b, base
 
     def tangency_b4s(self, theta0_final: float, band: XBand | None = None) -> list[float]:

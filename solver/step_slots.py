@@ -143,9 +143,10 @@ class XSlots:
 def _padded(chosen: list[float], grid: FloatArray, n: int) -> list[float]:
     """``chosen`` and then, up to ``n`` instants, the points of ``grid`` farthest from those so far."""
     out = list(chosen)
+    points = grid.tolist()
     while len(out) < n:
-        gaps = np.min(np.abs(grid[:, None] - np.asarray(out)[None, :]), axis=1, initial=1.0)
-        out.append(float(grid[int(np.argmax(gaps))]))
+        gaps = [min([1.0, *(abs(g - c) for c in out)]) for g in points]
+        out.append(points[gaps.index(max(gaps))])
     return out
 
 
@@ -160,11 +161,12 @@ def _refined_maxima(curves: FloatArray, grid: FloatArray = _DENSE_T) -> list[tup
         shift = np.where(denom < 0.0, 0.5 * (lo - hi)[rows, cols] / denom, 0.0)
     ts = np.clip(grid[cols + 1] + shift * (grid[1] - grid[0]), 0.0, 1.0)
     values = mid[rows, cols]
-    finite = np.all(np.isfinite(curves), axis=1)
+    finite = np.all(np.isfinite(curves), axis=1).tolist()
+    bounds = np.searchsorted(rows, np.arange(curves.shape[0] + 1)).tolist()  # rows ascend (np.nonzero)
     out = []
     for c in range(curves.shape[0]):
-        pick = np.flatnonzero(rows == c) if finite[c] else np.zeros(0, dtype=np.int64)
-        order = pick[np.argsort(-values[pick])]
+        first, end = (bounds[c], bounds[c + 1]) if finite[c] else (0, 0)
+        order = np.argsort(-values[first:end]) + first
         out.append((ts[order], values[order]))
     return out
 
