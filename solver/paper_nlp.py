@@ -89,7 +89,7 @@ class PaperNlp:
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
         # a solve takes ~6-10 iterations of ~0.4 ms: the deadline is looked at every 4th (a look costs
-        # ~0.05 ms; the θ0_fin-fixed solve, ~6 iterations, every 8th)
+        # ~0.05 ms; the active-set solves, ~5-6 iterations from the scans' starts, every 8th)
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
         options = settings.ipopt_options()
         if key.exact:
@@ -98,7 +98,7 @@ class PaperNlp:
             theta = {"x": ca.vertcat(z[0], z[2]), "p": ca.vertcat(p, z[1]), "f": obj, "g": gg}
             self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=8)
         else:
-            self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, options, check_every=4)
+            self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, options, check_every=8 if key.exact else 4)
         # the uniform-node stage of a peak objective only locates the peaks (solve_stages); the
         # integral objective has no such stage
         self.coarse: Nlp | None = None

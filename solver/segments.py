@@ -19,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.integrate import simpson
 
-from solver.dynamics import arm_loads, elbow_rates
+from solver.dynamics import arm_loads, base_acceleration, elbow_rates, joint_torques
 from solver.model import Coefficients
 from solver.motion import Motion, motion_from_paths
 from solver.polynomial import QuarticPath, quintic
@@ -179,15 +179,27 @@ class QuarticPencil:
     def loads(self, weights: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """τ1, τ2 [N m] and q̇1, q̇2 [rad/s] of the steps of ``weights`` (one row per step, a column per
         direction; a vector for one direction), one row per step."""
+        c2, s2, d_q2, dd_q2 = self._elbow(weights)
+        d_omega, dd_omega = self._rates
+        _, tau1, tau2, d_q1 = arm_loads(self.base.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
+        return tau1, tau2, d_q1, d_q2
+
+    def torques(self, weights: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """τ1, τ2 [N m] of the steps of ``weights``, as :meth:`loads` gives them (without the rates)."""
+        c2, s2, d_q2, dd_q2 = self._elbow(weights)
+        d_omega, dd_omega = self._rates
+        dd_theta0 = base_acceleration(self.base.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
+        tau1, tau2 = joint_torques(self.base.k, c2, s2, dd_theta0, d_omega, dd_omega, dd_omega + dd_q2)
+        return tau1, tau2
+
+    def _elbow(self, weights: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(cos q2, sin q2, q̇2, q̈2) of the steps of ``weights``, one row per step."""
         w = np.asarray(weights, dtype=float).reshape(-1, len(self._slopes))
         x, dx, ddx = self._at
         for i, (sx, sdx, sddx) in enumerate(self._slopes):
             wi = w[:, i : i + 1]
             x, dx, ddx = x + wi * sx, dx + wi * sdx, ddx + wi * sddx
-        d_omega, dd_omega = self._rates
-        c2, s2, d_q2, dd_q2 = self.base._elbow_at(x, dx, ddx, d_omega, dd_omega)
-        _, tau1, tau2, d_q1 = arm_loads(self.base.k, c2, s2, d_omega, dd_omega, d_q2, dd_q2)
-        return tau1, tau2, d_q1, d_q2
+        return self.base._elbow_at(x, dx, ddx, *self._rates)
 
 
 def _columns(

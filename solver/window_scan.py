@@ -100,8 +100,9 @@ class _Curves:
         parabola at the largest node; ∫(τ1² + τ2²) dt by the trapezoid rule for an integral criterion)."""
         scan = self.scan
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            tau1, tau2, d_q1, d_q2 = self.pencil.loads(weights)
-            curves = np.stack((tau1, tau2, d_q1, d_q2) if scan.rate_limits else (tau1, tau2))
+            curves = np.stack(
+                self.pencil.loads(weights) if scan.rate_limits else self.pencil.torques(weights)
+            )
             squares = curves * curves
             peaks = list(_peak(squares))
             tau, rates = peaks[:2], peaks[2:] if scan.rate_limits else [peaks[0] * 0.0] * 2
