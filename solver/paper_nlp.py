@@ -29,6 +29,13 @@ from solver.slot_rows import PER_CURVE, curve_count, peak_squares, x_extremes
 __all__ = ["FixedTheta", "PaperNlp", "PaperStructure", "paper_nlp", "solver_builds"]
 
 
+#: IPOPT's options for the active-set NLP with θ0_fin free, beyond slot_options: no iterative refinement
+#: of the KKT solves unless their residual asks for it (measured on bench/plan_latency.py's 102 window
+#: requests: 6.17 IPOPT iterations per request instead of 6.20, ~5% less time per solve, every optimum
+#: within 5e-15 of the refined one's peak).
+WINDOW_OPTIONS: dict[str, Any] = {"ipopt.min_refinement_steps": 0}
+
+
 @dataclass(frozen=True)
 class PaperStructure:
     """What an NLP of the paper family is built for (one NLP per structure and settings)."""
@@ -94,6 +101,8 @@ class PaperNlp:
         options = settings.ipopt_options()
         if key.exact:
             options = slot_options(options)
+        if key.x_slots:
+            options = {**options, **WINDOW_OPTIONS}
         if key.exact and not key.x_slots:  # θ0_fin fixed: a parameter, not a variable
             theta = {"x": ca.vertcat(z[0], z[2]), "p": ca.vertcat(p, z[1]), "f": obj, "g": gg}
             self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=8)
