@@ -28,8 +28,9 @@ from solver.certificate import certify
 from solver.joint_limits import XBand
 from solver.nlp import Nlp, Run
 from solver.objectives import Criterion, NlpRefs
+from solver.pencil import QuarticPencil
 from solver.polynomial import QuarticPath
-from solver.segments import PEAK_GRID, QuarticPencil, QuarticSegment, Segment
+from solver.segments import PEAK_GRID, QuarticSegment, Segment
 from solver.slot_bias import overstated
 from solver.slot_rows import PER_CURVE, PLAIN, X_SLOTS, curve_count
 
@@ -247,7 +248,7 @@ Merit = Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray]]
 
 class BoxMerit:
     """The scan's measure of the steps of one θ0_fin (:data:`Merit`): ``low`` and ``high`` are the steps at
-    z[0] = 0 and 1 (the others lie between them, :class:`~solver.segments.QuarticPencil`), their loads on
+    z[0] = 0 and 1 (the others lie between them, :class:`~solver.pencil.QuarticPencil`), their loads on
     the placement grid give the NLP's terms (``criterion`` with the numeric ``refs``), the largest over
     the grid; the objective is 0 for the integral objective. ``limits``: (torque limits, rate limits)."""
 

@@ -27,9 +27,10 @@ import numpy.typing as npt
 from solver.bounds import Interval
 from solver.joint_limits import XBand
 from solver.objectives import Criterion, NlpRefs
+from solver.pencil import QuarticPencil
 from solver.problem import AttitudeWindow
 from solver.result import PlanStatus
-from solver.segments import QuarticPencil, QuarticSegment
+from solver.segments import QuarticSegment
 from solver.single_step import SingleStepProblem
 from solver.step_range import SingleStepRange
 from solver.step_slots import best_point
@@ -87,7 +88,7 @@ class _Intervals:
 
 class _Curves:
     """The steps of many points (b4, θ0_fin) at once on a time grid (a
-    :class:`~solver.segments.QuarticPencil` from (0, 0) towards (1, 0) and (0, 1)), and the NLP's
+    :class:`~solver.pencil.QuarticPencil` from (0, 0) towards (1, 0) and (0, 1)), and the NLP's
     terms from their curves' squares."""
 
     def __init__(self, pencil: QuarticPencil, scan: WindowScan, instants: int) -> None:

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from solver import SingleStepProblem, resolve_endpoints
-from solver.segments import QuarticPencil, QuarticSegment, peak_of
+from solver.pencil import QuarticPencil
+from solver.segments import QuarticSegment, peak_of
 from tests.paper_cases import CASES, TABLE1
 
 
