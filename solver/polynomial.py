@@ -100,14 +100,16 @@ class QuarticPath:
 
     def x(self, omega: Any) -> tuple[Any, Any, Any]:
         """x = (v − α1)/(2 α3) and its first two ω-derivatives, at ω."""
-        b4, c3, c2, _, _ = self.shifted
+        b4, c3, c2, c1, _ = self.shifted
         scale = 1.0 / (2.0 * self.k.alpha3)
+        v = -(c1 + omega * (2.0 * c2 + omega * (3.0 * c3 + omega * 4.0 * b4)))
         dv = -(2.0 * c2 + omega * (6.0 * c3 + omega * 12.0 * b4))
         ddv = -(6.0 * c3 + omega * 24.0 * b4)
-        return self.x_only(omega), dv * scale, ddv * scale
+        return x_of_v(self.k, v), dv * scale, ddv * scale
 
     def x_only(self, omega: Any) -> Any:
-        """x = (v − α1)/(2 α3) at ω (the first value of :meth:`x`, without the derivatives)."""
+        """x = (v − α1)/(2 α3) at ω: the first value of :meth:`x` (the same numbers), without the
+        derivatives (the scans' b4 intervals need x alone)."""
         b4, c3, c2, c1, _ = self.shifted
         return x_of_v(self.k, -(c1 + omega * (2.0 * c2 + omega * (3.0 * c3 + omega * 4.0 * b4))))
 
