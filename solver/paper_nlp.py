@@ -29,6 +29,13 @@ from solver.slot_rows import PER_CURVE, curve_count, peak_squares, x_extremes
 __all__ = ["FixedTheta", "PaperNlp", "PaperStructure", "paper_nlp", "solver_builds"]
 
 
+#: IPOPT's options for the active-set NLP with θ0_fin free, beyond slot_options: no iterative refinement
+#: of the KKT solves unless their residual asks for it (measured on bench/plan_latency.py's 102 window
+#: requests: 6.17 IPOPT iterations per request instead of 6.20, ~5% less time per solve, every optimum
+#: within 5e-15 of the refined one's peak).
+WINDOW_OPTIONS: dict[str, Any] = {"ipopt.min_refinement_steps": 0}
+
+
 @dataclass(frozen=True)
 class PaperStructure:
     """What an NLP of the paper family is built for (one NLP per structure and settings)."""
@@ -89,16 +96,18 @@ class PaperNlp:
         gg = ca.vertcat(*g)
         self.n_g = int(gg.shape[0])
         # a solve takes ~6-10 iterations of ~0.4 ms: the deadline is looked at every 4th (a look costs
-        # ~0.05 ms; the θ0_fin-fixed solve, ~6 iterations, every 8th)
+        # ~0.05 ms; the active-set solves, ~5-6 iterations from the scans' starts, every 8th)
         nlp = {"x": z, "p": p, "f": obj, "g": gg}
         options = settings.ipopt_options()
         if key.exact:
             options = slot_options(options)
+        if key.x_slots:
+            options = {**options, **WINDOW_OPTIONS}
         if key.exact and not key.x_slots:  # θ0_fin fixed: a parameter, not a variable
             theta = {"x": ca.vertcat(z[0], z[2]), "p": ca.vertcat(p, z[1]), "f": obj, "g": gg}
             self.nlp: Nlp = FixedTheta(f"ffplan_{key.objective.value}_fixed", theta, options, check_every=8)
         else:
-            self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, options, check_every=4)
+            self.nlp = Nlp(f"ffplan_{key.objective.value}", nlp, options, check_every=8 if key.exact else 4)
         # the uniform-node stage of a peak objective only locates the peaks (solve_stages); the
         # integral objective has no such stage
         self.coarse: Nlp | None = None

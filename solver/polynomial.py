@@ -107,6 +107,12 @@ class QuarticPath:
         ddv = -(6.0 * c3 + omega * 24.0 * b4)
         return x_of_v(self.k, v), dv * scale, ddv * scale
 
+    def x_only(self, omega: Any) -> Any:
+        """x = (v − α1)/(2 α3) at ω: the first value of :meth:`x` (the same numbers), without the
+        derivatives (the scans' b4 intervals need x alone)."""
+        b4, c3, c2, c1, _ = self.shifted
+        return x_of_v(self.k, -(c1 + omega * (2.0 * c2 + omega * (3.0 * c3 + omega * 4.0 * b4))))
+
     def x_polynomial(self) -> FloatArray:
         """Coefficients of x(ω) = (v − α1)/(2 α3), highest power first (a cubic in ω)."""
         b4, c3, c2, c1, _ = self.shifted

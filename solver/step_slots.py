@@ -28,8 +28,9 @@ from solver.certificate import certify
 from solver.joint_limits import XBand
 from solver.nlp import Nlp, Run
 from solver.objectives import Criterion, NlpRefs
+from solver.pencil import QuarticPencil
 from solver.polynomial import QuarticPath
-from solver.segments import PEAK_GRID, QuarticPencil, QuarticSegment, Segment
+from solver.segments import PEAK_GRID, QuarticSegment, Segment
 from solver.slot_bias import overstated
 from solver.slot_rows import PER_CURVE, PLAIN, X_SLOTS, curve_count
 
@@ -143,9 +144,10 @@ class XSlots:
 def _padded(chosen: list[float], grid: FloatArray, n: int) -> list[float]:
     """``chosen`` and then, up to ``n`` instants, the points of ``grid`` farthest from those so far."""
     out = list(chosen)
+    points = grid.tolist()
     while len(out) < n:
-        gaps = np.min(np.abs(grid[:, None] - np.asarray(out)[None, :]), axis=1, initial=1.0)
-        out.append(float(grid[int(np.argmax(gaps))]))
+        gaps = [min([1.0, *(abs(g - c) for c in out)]) for g in points]
+        out.append(points[gaps.index(max(gaps))])
     return out
 
 
@@ -160,11 +162,12 @@ def _refined_maxima(curves: FloatArray, grid: FloatArray = _DENSE_T) -> list[tup
         shift = np.where(denom < 0.0, 0.5 * (lo - hi)[rows, cols] / denom, 0.0)
     ts = np.clip(grid[cols + 1] + shift * (grid[1] - grid[0]), 0.0, 1.0)
     values = mid[rows, cols]
-    finite = np.all(np.isfinite(curves), axis=1)
+    finite = np.all(np.isfinite(curves), axis=1).tolist()
+    bounds = np.searchsorted(rows, np.arange(curves.shape[0] + 1)).tolist()  # rows ascend (np.nonzero)
     out = []
     for c in range(curves.shape[0]):
-        pick = np.flatnonzero(rows == c) if finite[c] else np.zeros(0, dtype=np.int64)
-        order = pick[np.argsort(-values[pick])]
+        first, end = (bounds[c], bounds[c + 1]) if finite[c] else (0, 0)
+        order = np.argsort(-values[first:end]) + first
         out.append((ts[order], values[order]))
     return out
 
@@ -219,22 +222,23 @@ def _slots(kept: Kept) -> Slots:
     return taus, own
 
 
-def _missed(curves: SlotCurves, segment: Segment, rows: FloatArray) -> tuple[bool, list[Any]]:
-    """(missed, maxima) of ``segment``: missed when a curve's peak (on the dense grid or at its refined
-    maxima) is above the largest of its ``rows`` (the NLP's values of the squares, curve by curve at
-    every slot) by more than SLOT_TOL of the largest peak, or below it by more than OVER_TOL."""
+def _missed(curves: SlotCurves, segment: Segment, rows: FloatArray) -> tuple[bool, list[Any], FloatArray]:
+    """(missed, maxima, the curves at the maxima's instants, curve after curve) of ``segment``: missed
+    when a curve's peak (on the dense grid or at its refined maxima) is above the largest of its
+    ``rows`` (the NLP's values of the squares, curve by curve at every slot) by more than SLOT_TOL of
+    the largest peak, or below it by more than OVER_TOL."""
     dense = curves.of(segment, _DENSE_T)
     maxima = _refined_maxima(dense)
     at = curves.of(segment, np.concatenate([t for t, _ in maxima]))
     refs = np.asarray([*curves.torque_ref, *curves.rate_ref])[: dense.shape[0], None]
     said = np.sqrt(np.maximum(rows[: dense.shape[0]], 0.0)) / refs
     if not (np.all(np.isfinite(dense)) and np.all(np.isfinite(at)) and np.all(np.isfinite(said))):
-        return True, maxima
+        return True, maxima, at
     top = np.maximum(np.max(dense, axis=1), np.max(at, axis=1, initial=0.0))
     # either way: rows below a peak let the NLP hide it, rows above it (an estimate from a slot on the
     # flank of its peak) bias the optimum; on the optimum's own maxima the estimates are exact
     gap = (top - np.max(said, axis=1)) / (float(np.max(top)) or 1.0)
-    return bool(np.any(gap > SLOT_TOL) or np.any(gap < -OVER_TOL)), maxima
+    return bool(np.any(gap > SLOT_TOL) or np.any(gap < -OVER_TOL)), maxima, at
 
 
 #: What the scan measures of SCAN points z[0] at once: (objective, largest limit term, curves), the
@@ -244,7 +248,7 @@ Merit = Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray]]
 
 class BoxMerit:
     """The scan's measure of the steps of one θ0_fin (:data:`Merit`): ``low`` and ``high`` are the steps at
-    z[0] = 0 and 1 (the others lie between them, :class:`~solver.segments.QuarticPencil`), their loads on
+    z[0] = 0 and 1 (the others lie between them, :class:`~solver.pencil.QuarticPencil`), their loads on
     the placement grid give the NLP's terms (``criterion`` with the numeric ``refs``), the largest over
     the grid; the objective is 0 for the integral objective. ``limits``: (torque limits, rate limits)."""
 
@@ -365,10 +369,10 @@ def solve_slots(
         missed = False
         if curves is not None:
             said = np.asarray(rows(z, p), dtype=float)
-            missed, maxima = _missed(curves, segment(z), said)
+            missed, maxima, at = _missed(curves, segment(z), said)
             if not missed and x_slots is not None:  # θ0_fin free: a binding row above its maximum
                 refs = np.asarray([*curves.torque_ref, *curves.rate_ref])
-                missed = overstated(curves.of, refs, segment(z), said, slots, maxima)
+                missed = overstated(refs, said, slots, maxima, at)
             if missed:
                 kept = _keep(kept, maxima, n_curves)
         if not (missed or x_missed):
