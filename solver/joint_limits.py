@@ -11,15 +11,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from solver.segments import ElbowSegment, LockedElbowSegment, Trajectory, q1_extent
+from solver.polynomial import quintic
+from solver.segments import ElbowSegment, LockedElbowSegment, QuarticSegment, Trajectory, q1_extent
+from solver.transform import theta0_of_u
 
 if TYPE_CHECKING:
     from solver.certificate import Certificate
-    from solver.model import System
+    from solver.model import Coefficients, System
+    from solver.polynomial import QuarticPath
     from solver.problem import Limits
 
 __all__ = [
@@ -30,6 +33,8 @@ __all__ = [
     "keep_out_x",
     "limit_margins",
     "link_lengths",
+    "path_q1",
+    "shoulder_q1",
     "x_band",
     "x_range_margins",
 ]
@@ -122,16 +127,32 @@ class LimitMargins:
 
 def _q1_range(trajectory: Trajectory, samples: int) -> tuple[float, float]:
     """min and max of q1 over the motion: exact for the steps with a closed form (elbow held, θ1 held:
-    :func:`~solver.segments.q1_extent`), the others at ``samples`` instants each, ends included."""
+    :func:`~solver.segments.q1_extent`), the others at ``samples`` instants each, ends included (the
+    quartic step's q1 alone, :func:`path_q1`, not its whole motion: 20001 instants in ~0.4 ms)."""
     lo, hi = math.inf, -math.inf
     for seg in trajectory.segments:
         if isinstance(seg, LockedElbowSegment | ElbowSegment):
             a, b = q1_extent(seg)
+        elif isinstance(seg, QuarticSegment):  # q1 alone, not the whole motion
+            omega = seg.path.h * quintic(np.linspace(0.0, 1.0, samples))[0]
+            q = path_q1(seg.k, seg.sigma, seg.path, omega)
+            a, b = float(np.min(q)), float(np.max(q))
         else:
             q = seg.evaluate(np.linspace(0.0, seg.duration, samples)).q1
             a, b = float(np.min(q)), float(np.max(q))
         lo, hi = min(lo, a), max(hi, b)
     return lo, hi
+
+
+def path_q1(k: Coefficients, sigma: int, path: QuarticPath, omega: Any) -> Any:
+    """q1 = θ1 − θ0 [rad] along the quartic ``path`` on the branch ``sigma`` at ω."""
+    return shoulder_q1(k, sigma, path.w_in + omega, path.u(omega), path.x(omega)[0])
+
+
+def shoulder_q1(k: Coefficients, sigma: int, theta1: Any, u: Any, x: Any) -> Any:
+    """q1 = θ1 − θ0 [rad] at θ1, u and x = cos q2 on the branch ``sigma`` (θ0 from u, A.4; numpy)."""
+    q2 = sigma * np.arccos(np.clip(x, -1.0, 1.0))
+    return theta1 - theta0_of_u(k, u, theta1 + q2, np.sin(q2))
 
 
 def _range_margin(values_lo: float, values_hi: float, rng: tuple[float, float]) -> float:
