@@ -69,7 +69,7 @@ def single_step_range(
     """The feasibility map of single steps for resolved endpoints; ``window`` None fixes θ0_fin.
 
     The reachable θ0_fin range is exact (:func:`~solver.theta_range.exact_theta0_range`, closed form).
-    With a window (and no q1 range), the map is the closed form of
+    With a window, the map is the closed form of
     :func:`~solver.window_scan.window_map`; otherwise, or where that has no answer (singular, degenerate
     or unreachable), one LP (the window blocks of :class:`PolygonMap`) gives the Chebyshev centre of the
     polygon. With θ0_fin fixed, the map is the b4 interval, computed exactly
@@ -115,9 +115,9 @@ def single_step_range(
             t_range = exact_theta0_range(problem, Interval(goal.theta0, goal.theta0))
             centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
             return SingleStepRange(True, PlanStatus.OK, "", t_range, exact, centre)
-    if window is not None and (limits is None or limits.q1 is None):
-        # the window's map in closed form (solver.window_scan); the LP answers its odd cases, and with
-        # a q1 range, whose plans (the time-grid NLP) start from the polygon's Chebyshev centre
+    if window is not None:
+        # the window's map in closed form (solver.window_scan); the LP answers its odd cases (q1 is no
+        # part of either: its rows are the NLP's, solver.q1_slots)
         quick = window_map(problem, window)
         if quick is not None:
             return quick

@@ -40,7 +40,7 @@ __all__ = [
 ]
 
 
-def step_params(nodes: int, own_slots: int = 0, x_nodes: int = 0) -> Params:
+def step_params(nodes: int, own_slots: int = 0, x_nodes: int = 0, q1_nodes: int = 0) -> Params:
     """The parameters of a single-step NLP (every family): the system's α0..α3, the step's boundary
     values, the scale of the free coefficients, the duration the NLP sees, the window [x_lo, x_hi] of
     x = cos q2 (:func:`x_window`), the torque reference and limits, the rate limits, the shoulder range
@@ -48,7 +48,7 @@ def step_params(nodes: int, own_slots: int = 0, x_nodes: int = 0) -> Params:
     ``nodes`` normalised instants τ; ``own_slots``: and a flag for each of the first ``own_slots``
     instants, 1.0 where its curve's row there is a peak estimate (:mod:`solver.slot_rows`);
     ``x_nodes``: and that many normalised ω for the rows of x, with a flag each for its maxima, then
-    for its minima."""
+    for its minima; ``q1_nodes``: likewise for the rows of q1 (``q1is``, ``q1_own``)."""
     sizes = {"alpha": 4, "w_in": 1, "h": 1, "u_in": 1, "v_in": 1, "v_fin": 1, "u_fin_rest": 1, "sigma": 1,
              "coef_scale": 1, "duration": 1, "x_lo": 1, "x_hi": 1, "torque_ref": 2, "torque_limit": 2,
              "rate_limit": 2, "q1_range": 2, "edges": 8, "taus": nodes}  # fmt: skip
@@ -57,6 +57,9 @@ def step_params(nodes: int, own_slots: int = 0, x_nodes: int = 0) -> Params:
     if x_nodes:
         sizes["xis"] = x_nodes
         sizes["x_own"] = 2 * x_nodes
+    if q1_nodes:
+        sizes["q1is"] = q1_nodes
+        sizes["q1_own"] = 2 * q1_nodes
     return Params("p", sizes)
 
 
@@ -171,14 +174,15 @@ def pack_step(
 ) -> list[float]:
     """The :func:`step_params` vector of ``problem``: ``window`` is (x_lo, x_hi) (:func:`x_window`),
     ``q1_range`` the shoulder window (:func:`q1_window`), ``edges`` :func:`edge_flags`; the references
-    are :func:`limit_refs`'. Slot flags are 0.0, x slots evenly spaced."""
+    are :func:`limit_refs`'. Slot flags are 0.0, x and q1 slots evenly spaced."""
     k, refs = problem.k, limit_refs(torque_ref, rate_limit)
     weights: dict[str, Any] = {}
     if "slot_own" in params.sizes:
         weights["slot_own"] = [0.0] * params.sizes["slot_own"]
-    if "xis" in params.sizes:
-        n = params.sizes["xis"]
-        weights.update(xis=[(i + 1.0) / (n + 1.0) for i in range(n)], x_own=[0.0] * (2 * n))
+    for slots, flags in (("xis", "x_own"), ("q1is", "q1_own")):
+        if slots in params.sizes:
+            n = params.sizes[slots]
+            weights.update({slots: [(i + 1.0) / (n + 1.0) for i in range(n)], flags: [0.0] * (2 * n)})
     return params.pack(
         alpha=(k.alpha0, k.alpha1, k.alpha2, k.alpha3), w_in=problem.start.theta1, h=problem.h,
         u_in=problem.u_in, v_in=problem.v_in, v_fin=problem.v_fin, u_fin_rest=problem.u_fin_rest,

@@ -39,10 +39,11 @@ from solver.objectives import criterion
 from solver.paper_nlp import PaperStructure, paper_nlp, solver_builds
 from solver.polynomial import QuarticPath
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
+from solver.q1_slots import Q1Pencil, Q1Slots, goal_bounds
 from solver.result import PlanStatus, SolverStats
 from solver.segments import QuarticSegment, Segment, Trajectory
 from solver.single_step import SingleStepProblem
-from solver.slot_rows import X_SLOTS, slot_count
+from solver.slot_rows import Q1_SLOTS, X_SLOTS, slot_count
 from solver.step_rescue import into_exact_interval, range_miss, scalar_search
 from solver.step_slots import BoxMerit, SlotCurves, XSlots, solve_slots, step_loads
 from solver.window_scan import WindowScan, window_start
@@ -87,6 +88,7 @@ def optimise_single_step(
     fixed_b4: float | None,
     settings: SolverSettings,
     b4_range: Interval | None = None,
+    time_grid: bool = False,
 ) -> OptimiseOutcome:
     """Choose (b4, θ0_fin) for ``objective``; θ0_fin is fixed at the goal's unless ``window`` frees it
     (within ``theta_range``, the LP's reachable range), and b4 is fixed when ``fixed_b4`` is given.
@@ -95,12 +97,15 @@ def optimise_single_step(
     the local maxima of the first solution's torques (found on the core's dense grid), warm-started;
     so the peak is measured where it is, at the cost of a few extra iterations.
 
-    With θ0_fin fixed, no q1 range and ``b4_range`` (the exact b4 interval of the problem, with its
-    band) given, b4 is boxed instead in the exact interval that keeps x ``settings.margin`` inside the
-    band, as the x rows do (no rows for x), and the torque and rate rows are imposed at a few instants
-    only, verified on the dense grid (:func:`solver.step_slots.solve_slots`). With a window (and no q1
-    range or given b4) the same NLP has rows for x at its extremes instead of the box, and starts at
-    the best point of a 2-D scan of the polygon of (b4, θ0_fin) (:func:`solver.window_scan.window_start`).
+    With θ0_fin fixed and ``b4_range`` (the exact b4 interval of the problem, with its band) given,
+    b4 is boxed instead in the exact interval that keeps x ``settings.margin`` inside the band, as the
+    x rows do (no rows for x), and the torque and rate rows are imposed at a few instants only,
+    verified on the dense grid (:func:`solver.step_slots.solve_slots`). With a window (and no given
+    b4) the same NLP has rows for x at its extremes instead of the box, and starts at the best point
+    of a 2-D scan of the polygon of (b4, θ0_fin) (:func:`solver.window_scan.window_start`). A q1 range
+    adds rows at q1's extremes, verified densely, and the goal's q1 bounds θ0_fin
+    (:mod:`solver.q1_slots`); should that NLP's optimum fail or break a range, or ``time_grid`` be
+    given, the NLP with rows on a time grid answers (the old one, for every given b4 too).
     """
     # the active-set NLP (solver.step_slots) unless a q1 range or a given b4: with θ0_fin fixed, b4 is
     # boxed in the exact interval that keeps x ``margin`` inside the band; with a window, x has rows at
@@ -114,8 +119,14 @@ def optimise_single_step(
         t_lo, t_hi = max(window.lo, lo), min(window.hi, hi)
         if t_hi < t_lo:  # a window narrower than the LP's tolerance (down to a single attitude)
             t_lo = t_hi = min(max(0.5 * (t_lo + t_hi), window.lo), window.hi)
+    fast = fixed_b4 is None and not time_grid
+    q1_rows = q1_window(problem, limits.q1, settings.margin, goal_fixed=window is None)
+    if fast and limits.q1 is not None and window is not None:  # the goal's q1 bounds θ0_fin
+        g_lo, g_hi = goal_bounds(problem.goal.theta1, q1_rows)
+        fast = max(t_lo, g_lo) <= min(t_hi, g_hi)  # else: refused by the time-grid NLP, with the miss
+        t_lo, t_hi = (max(t_lo, g_lo), min(t_hi, g_hi)) if fast else (t_lo, t_hi)
     box = None
-    if fixed_b4 is None and limits.q1 is None:
+    if fast:
         if window is None and b4_range is not None and b4_range.hi > b4_range.lo:
             if math.isfinite(b4_range.lo) and math.isfinite(b4_range.hi):
                 inside = 0.5 * (b4_range.lo + b4_range.hi)
@@ -123,8 +134,7 @@ def optimise_single_step(
     exact = box is not None and math.isfinite(box.lo) and math.isfinite(box.hi) and box.hi > box.lo
     # with a window: the 2-D scan of (b4, θ0_fin) over the polygon starts the NLP (solver.window_scan)
     windowed = (
-        window is not None and fixed_b4 is None and limits.q1 is None and WINDOW_SLOTS
-        and math.isfinite(t_lo) and math.isfinite(t_hi)
+        window is not None and fast and WINDOW_SLOTS and math.isfinite(t_lo) and math.isfinite(t_hi)
     )  # fmt: skip
     exact = exact or windowed
     odd_grid = settings.time_grid if settings.time_grid % 2 == 1 else settings.time_grid + 1
@@ -135,10 +145,11 @@ def optimise_single_step(
         grid=settings.grid,
         time_grid=slot_count(limits.joint_rate is not None) if exact else odd_grid,
         q1_range=limits.q1 is not None,
-        ranges=limits.has_ranges and not exact,
+        ranges=limits.has_ranges and (not exact or limits.q1 is not None),
         exact=exact,
         quadrature=odd_grid if exact and objective is Objective.MIN_TORQUE_SQUARED else 0,
         x_slots=X_SLOTS if exact and window is not None else 0,
+        q1_slots=Q1_SLOTS if exact and limits.q1 is not None else 0,
     )
     nlp = paper_nlp(key, settings)
     a_aff, _, _ = problem.x_affine(problem.h * np.linspace(0.0, 1.0, 21)[1:-1])
@@ -154,6 +165,7 @@ def optimise_single_step(
         taus: np.ndarray[Any, np.dtype[np.float64]],
         own: Any = None,
         x: tuple[Any, Any] | None = None,
+        q1_at: tuple[Any, Any] | None = None,
     ) -> list[float]:
         base = packed.get((margin, t_nlp))
         if base is None:
@@ -168,8 +180,8 @@ def optimise_single_step(
         if own is not None:
             flags = nlp.params.offsets["slot_own"]
             out[flags : flags + own.size] = np.asarray(own, dtype=float).tolist()
-        if x is not None:
-            for name, values in zip(("xis", "x_own"), x, strict=True):
+        for names, pair in ((("xis", "x_own"), x), (("q1is", "q1_own"), q1_at)):
+            for name, values in zip(names, pair or (), strict=False):
                 flags = nlp.params.offsets[name]
                 out[flags : flags + len(values)] = np.asarray(values, dtype=float).tolist()
         return out
@@ -197,7 +209,8 @@ def optimise_single_step(
     if windowed:
         scanned = window_start(
             problem, (t_lo, t_hi), shrunk,
-            WindowScan(criterion(key.objective), refs, key.torque_limits, key.rate_limits, t_nlp),
+            WindowScan(criterion(key.objective), refs, key.torque_limits, key.rate_limits, t_nlp,
+                       q1_rows if limits.q1 is not None else None),
         )  # fmt: skip
         if scanned is not None:
             start_z = [scanned[0] / b4_scale, scanned[1], 0.0]
@@ -256,12 +269,17 @@ def optimise_single_step(
         if curves is not None and ends and all(isinstance(seg, QuarticSegment) for seg in ends):
             low, high = (seg for seg in ends if isinstance(seg, QuarticSegment))
             flags = (key.torque_limits, key.rate_limits)
-            scan = BoxMerit(low, high, criterion(key.objective), refs, flags, curves)
+            q1_scan = (
+                Q1Pencil(problem.k, problem.sigma, low.path, (high.path,), q1_rows) if key.q1_slots else None
+            )
+            scan = BoxMerit(low, high, criterion(key.objective), refs, flags, curves, q1_scan)
         z = solve_slots(
             nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box,
             scan=scan, segment=segment_of, rows=nlp.rows, curves=curves,
             x_slots=x_slots, epigraph=epigraph, bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},
-            params=lambda taus, own, x: params(settings.margin, taus, own, x),
+            params=lambda taus, own, x, q1: params(settings.margin, taus, own, x, q1),
+            q1_slots=Q1Slots(problem.k, problem.sigma, path_of, q1_rows, limits.q1)
+            if limits.q1 is not None else None,
         )  # fmt: skip
     else:
         z = solve_stages(
@@ -293,6 +311,15 @@ def optimise_single_step(
         nlp_cost = criterion(objective).from_nlp(run.solves[-1].f, t_nlp, duration)
         dense = Trajectory((problem.segment(b4, theta0_final, duration),)).effort()
         gave_up = not abs(nlp_cost - dense) <= QUADRATURE_TOL * abs(dense)
+    if key.q1_slots and not expired(settings.deadline):
+        # the q1 rows' optimum must converge and keep every range (q1 at DENSE_SAMPLES instants): else
+        # the time-grid NLP answers (the rescue below knows no q1)
+        if gave_up or status is not PlanStatus.OK or not certified(z):
+            return optimise_single_step(
+                problem, objective=objective, window=window, theta_range=theta_range,
+                start_point=start_point, limits=limits, duration=duration, fixed_b4=fixed_b4,
+                settings=settings, b4_range=b4_range, time_grid=True,
+            )  # fmt: skip
     if gave_up:
         rescued = scalar_search(problem, objective, window, duration, limits, run.stats)
         if rescued is not None:

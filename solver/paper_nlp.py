@@ -5,7 +5,8 @@ The system's α values, the boundary values and the limits are parameters
 :mod:`solver.polynomial`) applied to CasADi expressions. Two kinds: rows on a time grid with x rows on
 a fixed grid (:func:`solver.nlp.solve_stages`; with a q1 range or a given b4), or the active-set NLP
 (``exact``; :mod:`solver.step_slots`): rows at slots that estimate the peaks (:mod:`solver.slot_rows`),
-b4 boxed in its exact interval with θ0_fin fixed, x rows at its extremes with θ0_fin free.
+b4 boxed in its exact interval with θ0_fin fixed, x rows at its extremes with θ0_fin free, q1 rows at
+its extremes under a q1 range (:mod:`solver.q1_slots`).
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ class PaperStructure:
     exact: bool = False
     quadrature: int = 0
     x_slots: int = 0  # exact with θ0_fin free: rows for x at these ω slots (solver.step_slots)
+    q1_slots: int = 0  # exact with a q1 range: rows for q1 at these ω slots (solver.q1_slots)
 
 
 class PaperNlp:
@@ -54,7 +56,9 @@ class PaperNlp:
         self.key = key
         z = ca.SX.sym("z", 3)  # (b4 / b4_scale, θ0_fin, epigraph value P)
         own_slots = curve_count(key.rate_limits) * PER_CURVE if key.exact else 0
-        self.params = params = step_params(key.time_grid, own_slots=own_slots, x_nodes=key.x_slots)
+        self.params = params = step_params(
+            key.time_grid, own_slots=own_slots, x_nodes=key.x_slots, q1_nodes=key.q1_slots
+        )
         p = params.sym
         torques, rates, xs, cost_sq, q1, slopes, squares = _profiles(
             z, params, key.grid, key.quadrature, estimated=key.exact, rates=key.rate_limits
@@ -69,7 +73,10 @@ class PaperNlp:
         g: list[Any] = [] if key.exact else [xs - params["x_hi"], params["x_lo"] - xs]  # <= 0
         if key.x_slots:
             g += [x_top - params["x_hi"], params["x_lo"] - x_bottom]
-        if key.q1_range:
+        if key.q1_slots:  # q1 at its extremes (solver.q1_slots); the goal's is a bound on θ0_fin
+            q1_top, q1_bottom = _q1_rows(z, params, key.q1_slots)
+            g += [params["q1_range"][0] - q1_bottom, q1_top - params["q1_range"][1]]
+        elif key.q1_range:
             g += [params["q1_range"][0] - q1, q1 - params["q1_range"][1]]
         if key.ranges:
             g += edge_rows(_symbolic_k(params), params, slopes)
@@ -185,6 +192,20 @@ def _x_rows(z: Any, params: Params) -> tuple[Any, Any]:
     :func:`solver.step_slots.x_extremes`)."""
     path = _path(z, params)
     return x_extremes(lambda xi: path.x(params["h"] * xi)[0], params["xis"], params["x_own"])
+
+
+def _q1_rows(z: Any, params: Params, n: int) -> tuple[Any, Any]:
+    """q1 = θ1 − θ0 estimated at its maxima and minima near the ``n`` slots ``q1is`` (normalised ω;
+    :func:`solver.slot_rows.x_extremes`)."""
+    k, path, h = _symbolic_k(params), _path(z, params), params["h"]
+
+    def q1(xi: Any) -> Any:
+        omega = h * xi
+        x = path.x(omega)[0]
+        s2 = params["sigma"] * ca.sqrt(ca.fmax(1.0 - x * x, 1e-12))
+        return shoulder_angle(k, params["w_in"] + omega, path.u(omega), x, s2)
+
+    return x_extremes(q1, params["q1is"], params["q1_own"], n)
 
 
 def _path(z: Any, params: Params) -> QuarticPath:

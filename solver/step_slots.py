@@ -29,6 +29,7 @@ from solver.joint_limits import XBand
 from solver.nlp import Nlp, Run
 from solver.objectives import Criterion, NlpRefs
 from solver.polynomial import QuarticPath
+from solver.q1_slots import Q1Pencil, Q1Slots
 from solver.segments import PEAK_GRID, QuarticPencil, QuarticSegment, Segment
 from solver.slot_bias import overstated
 from solver.slot_rows import PER_CURVE, PLAIN, X_SLOTS, curve_count
@@ -76,6 +77,8 @@ _X_COARSE = np.linspace(0.0, 1.0, X_SLOTS + 2)[1:-1]
 
 #: Peak slots (curve after curve) and their flags: 1.0 where a slot is on its curve's maximum.
 Slots = tuple[FloatArray, FloatArray]
+#: The x or q1 slots (normalised ω) and their flags (maxima, then minima).
+SlotPair = tuple[FloatArray, FloatArray]
 
 
 @dataclass(frozen=True)
@@ -246,7 +249,8 @@ class BoxMerit:
     """The scan's measure of the steps of one θ0_fin (:data:`Merit`): ``low`` and ``high`` are the steps at
     z[0] = 0 and 1 (the others lie between them, :class:`~solver.segments.QuarticPencil`), their loads on
     the placement grid give the NLP's terms (``criterion`` with the numeric ``refs``), the largest over
-    the grid; the objective is 0 for the integral objective. ``limits``: (torque limits, rate limits)."""
+    the grid; the objective is 0 for the integral objective. ``limits``: (torque limits, rate limits);
+    ``q1``: the steps' q1 under a q1 range (its excess joins the limit terms)."""
 
     def __init__(
         self,
@@ -256,9 +260,11 @@ class BoxMerit:
         refs: NlpRefs,
         limits: tuple[bool, bool],
         curves: SlotCurves,
+        q1: Q1Pencil | None = None,
     ) -> None:
         self.pencil = QuarticPencil(low, (high,), _PLACE_T * low.duration)
         self.criterion, self.refs, self.limits, self.curves = criterion, refs, limits, curves
+        self.q1 = q1
 
     def __call__(self, zs: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(objective, largest limit term, curves) of the points ``zs`` (their z[0])."""
@@ -272,7 +278,10 @@ class BoxMerit:
                 out = np.max(np.asarray(terms), axis=(0, 2)) if terms else np.full(len(zs), empty)
                 return np.where(np.isnan(out), np.inf, out)
 
-            return largest(peaks, 0.0), largest(rows, -1.0), self.curves.normalised(*loads)
+            viol = largest(rows, -1.0)
+            if self.q1 is not None:  # a q1 range: its excess [rad] counts as a limit's
+                viol = np.maximum(viol, self.q1.excess(zs))
+            return largest(peaks, 0.0), viol, self.curves.normalised(*loads)
 
 
 def best_point(obj: FloatArray, viol: FloatArray) -> int | None:
@@ -318,21 +327,25 @@ def solve_slots(
     curves: SlotCurves | None,
     rows: Callable[[FloatArray, list[float]], Any],
     x_slots: XSlots | None,
-    params: Callable[[FloatArray, FloatArray, tuple[FloatArray, FloatArray] | None], list[float]],
+    params: Callable[[FloatArray, FloatArray, SlotPair | None, SlotPair | None], list[float]],
     epigraph: Callable[[list[float], list[float]], list[float]],
     bounds: Mapping[str, Any],
+    q1_slots: Q1Slots | None = None,
 ) -> FloatArray:
     """The active-set loop: scan the ``box`` of z[0] (b4) from ``start`` (:func:`_scan`), solve with
     the peak slots of the scan's best point, then while the optimum's curves peak higher than its rows
     say (or x leaves its window between its slots), move the slots onto the optimum's maxima (x's
     extremes; :func:`_keep`) and solve again from it, at most :data:`ROUNDS` solves; with ``x_slots``
     (θ0_fin free) also while a binding row misstates its maximum (:func:`solver.slot_bias.overstated`);
-    without ``curves`` (no torque rows: the integral objective without limits) only x is checked.
+    with ``q1_slots`` (a q1 range) also while q1 leaves its window or a binding q1 row misstates its
+    extreme (:meth:`solver.q1_slots.Q1Slots.missed`); without ``curves`` (no torque rows: the integral
+    objective without limits) only x and q1 are checked.
 
     ``segment(z)`` is the step of the NLP point z at the NLP's duration, ``rows(z, p)`` the NLP's
     values of the curves' squares at every slot (:func:`solver.slot_rows.peak_squares`),
     ``params(taus, own, x)`` the parameter vector with the slots ``taus`` (peak slots then the plain
-    ones), the peak slots' flags ``own`` and the x slots ``x`` (xis, own) when θ0_fin is free.
+    ones), the peak slots' flags ``own``, the x slots ``x`` (xis, own) when θ0_fin is free and the q1
+    slots ``q1`` (q1is, own) under a q1 range.
     Returns the last optimum; ``run`` has the statistics."""
     z = np.asarray(start, dtype=float)
     n_curves = curve_count(curves is not None and curves.rates)
@@ -340,8 +353,8 @@ def solve_slots(
     def kept_at(at: FloatArray) -> Kept:  # the maxima of the curves ``at`` (placement grid)
         return _keep([], _refined_maxima(at, _PLACE_T), n_curves)
 
-    def packed(slots: Slots, x: tuple[FloatArray, FloatArray] | None) -> list[float]:
-        return params(np.concatenate((slots[0], _PLAIN_T)), slots[1], x)
+    def packed(slots: Slots, x: SlotPair | None, q1: SlotPair | None) -> list[float]:
+        return params(np.concatenate((slots[0], _PLAIN_T)), slots[1], x, q1)
 
     placed = None
     if scan is not None and curves is not None:  # the integral objective: IPOPT from the centre
@@ -351,9 +364,10 @@ def solve_slots(
     else:
         kept = kept_at(curves.of(segment(z), _PLACE_T) if placed is None else placed)
     x_at = None if x_slots is None else x_slots.at(z)
+    q1_at = None if q1_slots is None else q1_slots.at(z)
     for _round in range(ROUNDS):
         slots = _slots(kept)
-        p = packed(slots, x_at)
+        p = packed(slots, x_at, q1_at)
         with nlp.lock:
             solve = run.add(nlp.solve(deadline, x0=epigraph(z.tolist(), p), p=p, **bounds))
         z = solve.x
@@ -362,6 +376,9 @@ def solve_slots(
         x_missed = x_slots is not None and x_slots.missed(z)
         if x_slots is not None and x_missed:
             x_at = x_slots.at(z)
+        q1_missed = q1_slots is not None and q1_at is not None and q1_slots.missed(z, q1_at)
+        if q1_slots is not None and q1_missed:
+            q1_at = q1_slots.at(z)
         missed = False
         if curves is not None:
             said = np.asarray(rows(z, p), dtype=float)
@@ -371,6 +388,6 @@ def solve_slots(
                 missed = overstated(curves.of, refs, segment(z), said, slots, maxima)
             if missed:
                 kept = _keep(kept, maxima, n_curves)
-        if not (missed or x_missed):
+        if not (missed or x_missed or q1_missed):
             break
     return z

@@ -27,6 +27,7 @@ from solver.bounds import Interval
 from solver.joint_limits import XBand
 from solver.objectives import Criterion, NlpRefs
 from solver.problem import AttitudeWindow
+from solver.q1_slots import Q1Pencil
 from solver.result import PlanStatus
 from solver.segments import QuarticPencil, QuarticSegment
 from solver.single_step import SingleStepProblem
@@ -59,6 +60,7 @@ class WindowScan:
     torque_limits: bool
     rate_limits: bool
     duration: float
+    q1_window: tuple[float, float] | None = None  # a q1 range's rows: their excess joins the limits
 
 
 class _Intervals:
@@ -89,8 +91,8 @@ class _Curves:
     :class:`~solver.segments.QuarticPencil` from (0, 0) towards (1, 0) and (0, 1)), and the NLP's
     terms from their curves' squares."""
 
-    def __init__(self, pencil: QuarticPencil, scan: WindowScan, instants: int) -> None:
-        self.pencil, self.scan = pencil, scan
+    def __init__(self, pencil: QuarticPencil, scan: WindowScan, instants: int, q1: Q1Pencil | None) -> None:
+        self.pencil, self.scan, self.q1 = pencil, scan, q1
         self.times = np.linspace(0.0, 1.0, instants)
 
     def terms(self, b4: FloatArray, theta: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -111,6 +113,8 @@ class _Curves:
                 obj = scan.duration * np.trapezoid(squares[0] + squares[1], self.times, axis=1)
             limit = crit.squared_limit_terms(tau, rates, refs, scan.torque_limits, scan.rate_limits)
             viol = np.max(np.asarray(limit), axis=0) if limit else np.full(b4.shape, -1.0)
+            if self.q1 is not None:
+                viol = np.maximum(viol, self.q1.excess(np.column_stack((b4, theta))))
         return np.asarray(obj, dtype=float), np.asarray(viol, dtype=float)
 
 
@@ -141,8 +145,11 @@ def window_start(
     if not all(isinstance(seg, QuarticSegment) for seg in corners):
         return None  # the locked step of a degenerate problem: nothing to scan
     base, *directions = (seg for seg in corners if isinstance(seg, QuarticSegment))
+    q1 = None
+    if scan.q1_window is not None:
+        q1 = Q1Pencil(problem.k, problem.sigma, base.path, [d.path for d in directions], scan.q1_window)
     curves = {
-        n: _Curves(QuarticPencil(base, directions, np.linspace(0.0, scan.duration, n)), scan, n)
+        n: _Curves(QuarticPencil(base, directions, np.linspace(0.0, scan.duration, n)), scan, n, q1)
         for n in {level[2] for level in LEVELS}
     }
     best: tuple[float, float, float] | None = None  # (θ0_fin, fraction, b4)
