@@ -39,7 +39,7 @@ class PaperStructure:
     rate_limits: bool
     grid: int
     time_grid: int
-    q1_range: bool = False  # rows q1_lo <= θ1 − θ0 <= q1_hi on the time grid
+    q1_range: bool = False  # rows q1_lo <= θ1 − θ0 <= q1_hi on the time grid (at q1_slots when exact)
     ranges: bool = False  # joint ranges or a keep-out disc: the end rows of solver.nlp_step.edge_rows
     # θ0_fin fixed (solver.step_slots): b4 boxed in its exact interval, no x rows, the torque rows at
     # ``time_grid`` slots, ∫τ² on ``quadrature`` uniform nodes of its own

@@ -160,8 +160,9 @@ def test_impossible_q1_range_is_refused_naming_q1_and_the_miss() -> None:
 
 
 def test_ranges_that_never_bind_leave_the_optimum() -> None:
-    # wide ranges add rows that are never active: the optimum stays where it is without them (up to
-    # the q1 rows' NLP, which measures the peak on a time grid: 2e-4 in b4, 1e-5 in the peak)
+    # wide ranges add rows that are never active: the optimum stays where it is without them (the
+    # bounds below are the time-grid NLP's, 2e-4 in b4 and 1e-5 in the peak; the active set's q1 rows
+    # are closer, tests/solver/test_q1_slots.py)
     free = _plan("A")
     wide = _plan("A", limits=Limits(q1=(r(-170.0), r(170.0)), q2=(r(1.0), r(179.0))))
     assert free.plan is not None and wide.plan is not None
