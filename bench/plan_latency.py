@@ -20,11 +20,15 @@ cycles), each objective (min_time under |τ| <= (5, 2) N m), and min_torque_squa
 Joint-range rows (issue 12, target: a limited plan within 2x of the same plan without limits): the
 same requests and objectives with a q2 range, each request's endpoint q2 hull widened by 10° on each
 side within its branch (for example A exactly the issue's [20°, 100°]), so that it binds wherever the
-unlimited step swings the elbow further; and example A with θ0_fin in [-10°, 10°] and a binding
-q1 range [-65°, 90°] (its unlimited min_peak_torque plan ends at q1 = -70°). ``ratio_limited_*`` are the
-medians over the same requests, limited over unlimited; ``*_paired`` the median of per-request ratios
-(each limited request timed right after the same one without limits), ``*_paired_planned`` that over
-the requests the limited plan succeeds on; ``limited_failures`` counts refusals.
+unlimited step swings the elbow further; the same with a q1 range instead (``limited_q1_*``), each
+request's endpoint q1 hull (the goal's at the window's centre) widened by 1° on each side, so that it
+binds wherever the unlimited step's q1 goes more than 1° beyond its ends (or, in a window, θ0_fin more
+than 1° outwards of the centre); and example A with θ0_fin in [-10°, 10°] and a binding q1 range
+[-65°, 90°] (its unlimited min_peak_torque plan ends at q1 = -70°), the two timed alternately.
+``ratio_limited_*`` are the medians over the same requests, limited over unlimited; ``*_paired`` the
+median of per-request ratios (each limited request timed right after the same one without limits),
+``*_paired_planned`` that over the requests the limited plan succeeds on; ``limited_failures`` and
+``limited_q1_failures`` count refusals.
 
 Run: ``.venv/bin/python bench/plan_latency.py [--requests 100] [--out bench/results/plan_latency.json]``.
 """
@@ -181,7 +185,7 @@ def main() -> None:
     for key, val in results.items():
         if key.startswith("ratio_limited_"):
             print(f"{key:<48}{val:>7.2f}  (target <= 2)")
-    print(f"limited plans refused: {results['limited_failures']}")
+    print(f"limited plans refused: q2 {results['limited_failures']}, q1 {results['limited_q1_failures']}")
     results["cycles_failures"] = cycle_failures
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2))
@@ -198,6 +202,14 @@ def q2_hull_range(
     return (max(lo, 0.0), min(hi, math.pi)) if q_a > 0.0 else (max(lo, -math.pi), min(hi, 0.0))
 
 
+def q1_hull_range(
+    start: JointConfig, goal: JointConfig, widen: float = math.radians(1.0)
+) -> tuple[float, float]:
+    """The endpoints' q1 hull (the goal's at its θ0, a window's centre) widened by ``widen`` [rad]."""
+    q_a, q_b = start.theta1 - start.theta0, goal.theta1 - goal.theta0
+    return min(q_a, q_b) - widen, max(q_a, q_b) + widen
+
+
 def limited_rows(
     cases: list[tuple[JointConfig, JointConfig]],
     family_cases: list[tuple[JointConfig, JointConfig]],
@@ -207,47 +219,62 @@ def limited_rows(
 ) -> dict[str, object]:
     """The joint-range rows (see the module docstring) and their ratios to the unlimited rows."""
     out: dict[str, object] = {}
-    failed = 0
+    failed = {"q2": 0, "q1": 0}
 
-    def limited(kw: dict[str, object], s: JointConfig, g: JointConfig) -> dict[str, object]:
+    def limited(kw: dict[str, object], s: JointConfig, g: JointConfig, kind: str) -> dict[str, object]:
         req = request(kw, s, g)
         base = req.get("limits")
         torque = base.torque if isinstance(base, Limits) else None
-        req["limits"] = Limits(torque=torque, q2=q2_hull_range(s, g))
+        if kind == "q2":
+            req["limits"] = Limits(torque=torque, q2=q2_hull_range(s, g))
+        else:
+            req["limits"] = Limits(torque=torque, q1=q1_hull_range(s, g))
         return req
 
-    for name, kw in objectives.items():
-        group = family_cases if name.startswith("family") else cases
-        for s, g in group[:3]:  # warm up the limited NLPs
-            solver.plan(s, g, **limited(kw, s, g))  # type: ignore[arg-type]
-        lat, pairs, kept = [], [], []
-        for s, g in group:  # each limited request right after the same one without limits
-            free_s = timed(partial(solver.plan, s, g, **request(kw, s, g)))  # type: ignore[arg-type]
-            t0 = time.perf_counter()
-            res = solver.plan(s, g, **limited(kw, s, g))  # type: ignore[arg-type]
-            lat.append(time.perf_counter() - t0)
-            pairs.append(lat[-1] / free_s)
-            if res.success:
-                kept.append(pairs[-1])
-            failed += not res.success
-        out[f"plan_limited_{name}"] = summary(lat)
-        free = results[f"plan_{name}"]["median_ms"]  # type: ignore[index]
-        out[f"ratio_limited_{name}"] = out[f"plan_limited_{name}"]["median_ms"] / free  # type: ignore[index]
-        # per request, limited over unlimited (interleaved): all requests, and those a plan keeps
-        out[f"ratio_limited_{name}_paired"] = float(np.median(pairs))
-        out[f"ratio_limited_{name}_paired_planned"] = float(np.median(kept)) if kept else math.nan
+    for kind, tag in (("q2", ""), ("q1", "q1_")):
+        for name, kw in objectives.items():
+            group = family_cases if name.startswith("family") else cases
+            for s, g in group[:3]:  # warm up the limited NLPs
+                solver.plan(s, g, **limited(kw, s, g, kind))  # type: ignore[arg-type]
+            lat, pairs, kept = [], [], []
+            for s, g in group:  # each limited request right after the same one without limits
+                free_s = timed(partial(solver.plan, s, g, **request(kw, s, g)))  # type: ignore[arg-type]
+                t0 = time.perf_counter()
+                res = solver.plan(s, g, **limited(kw, s, g, kind))  # type: ignore[arg-type]
+                lat.append(time.perf_counter() - t0)
+                pairs.append(lat[-1] / free_s)
+                if res.success:
+                    kept.append(pairs[-1])
+                failed[kind] += not res.success
+            row = f"limited_{tag}{name}"
+            out[f"plan_{row}"] = summary(lat)
+            free = results[f"plan_{name}"]["median_ms"]  # type: ignore[index]
+            out[f"ratio_{row}"] = out[f"plan_{row}"]["median_ms"] / free  # type: ignore[index]
+            # per request, limited over unlimited (interleaved): all requests, and those a plan keeps
+            out[f"ratio_{row}_paired"] = float(np.median(pairs))
+            out[f"ratio_{row}_paired_planned"] = float(np.median(kept)) if kept else math.nan
     start, goal = EXAMPLES["A"]
     window = solver.AttitudeWindow(math.radians(-10.0), math.radians(10.0))
     q1 = Limits(q1=(math.radians(-65.0), math.radians(90.0)))
-    for tag, lim in (("free", Limits()), ("q1", q1)):
-        call = partial(solver.plan, start, goal, goal_attitude=window, limits=lim)
+    calls = {tag: partial(solver.plan, start, goal, goal_attitude=window, limits=lim)
+             for tag, lim in (("free", Limits()), ("q1", q1))}  # fmt: skip
+    times: dict[str, list[float]] = {tag: [] for tag in calls}
+    for call in calls.values():
         call()
-        out[f"plan_A_window_{tag}"] = summary([timed(call) for _ in range(15)])
-        failed += not call().success
+        failed["q1"] += not call().success
+    for _ in range(15):  # interleaved: each q1 plan right after the free one
+        for tag, call in calls.items():
+            times[tag].append(timed(call))
+    for tag in calls:
+        out[f"plan_A_window_{tag}"] = summary(times[tag])
     out["ratio_limited_A_window_q1"] = (
         out["plan_A_window_q1"]["median_ms"] / out["plan_A_window_free"]["median_ms"]  # type: ignore[index]
     )
-    out["limited_failures"] = failed
+    out["ratio_limited_A_window_q1_paired"] = float(
+        np.median(np.asarray(times["q1"]) / np.asarray(times["free"]))
+    )
+    out["limited_failures"] = failed["q2"]
+    out["limited_q1_failures"] = failed["q1"]
     return out
 
 
