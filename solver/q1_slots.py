@@ -45,7 +45,7 @@ BIND = 1e-6
 _DENSE_XI = np.linspace(0.0, 1.0, DENSE)
 _COARSE = np.linspace(0.0, 1.0, Q1_SLOTS + 2)[1:-1]
 #: The ω grid (normalised) of the start's scans (:class:`Q1Pencil`).
-_SCAN_XI = np.linspace(0.0, 1.0, 101)
+_SCAN_XI = np.linspace(0.0, 1.0, 41)
 #: The half-width of the second refinement's parabola (normalised ω).
 _FINE = 1e-5
 
@@ -76,14 +76,16 @@ class Q1Pencil:
 
     def excess(self, weights: FloatArray) -> FloatArray:
         """How far [rad] each step of ``weights`` (a row per step, a column per direction; a vector for
-        one direction) takes q1 beyond the window on the grid: <= 0 inside (inf where not finite)."""
+        one direction) takes q1 beyond the window on the grid, less Q1_TOL: <= 0 inside and on the
+        window's ends (a window's θ0_fin on its bound from the goal's q1, :func:`goal_bounds`, is
+        inside to the last bit only up to rounding); inf where not finite."""
         w = np.asarray(weights, dtype=float).reshape(-1, len(self._slopes))
         u, x = self._u, self._x
         for i, (du, dx) in enumerate(self._slopes):
             u, x = u + w[:, i : i + 1] * du, x + w[:, i : i + 1] * dx
         q1 = shoulder_q1(self.k, self.sigma, self._theta1, u, x)
         lo, hi = self.window
-        excess = np.maximum(lo - np.min(q1, axis=1), np.max(q1, axis=1) - hi)
+        excess = np.maximum(lo - np.min(q1, axis=1), np.max(q1, axis=1) - hi) - Q1_TOL
         return np.asarray(np.nan_to_num(excess, nan=np.inf), dtype=float)
 
 

@@ -22,7 +22,7 @@ from solver.joint_limits import path_q1
 from solver.nlp_step import q1_window
 from solver.objectives import criterion
 from solver.polynomial import quintic
-from solver.q1_slots import Q1Pencil, Q1Slots, goal_bounds
+from solver.q1_slots import Q1_TOL, Q1Pencil, Q1Slots, goal_bounds
 from solver.step_slots import SLOT_TOL
 from tests.paper_cases import CASES, TABLE1
 from tests.solver.step_requests import random_steps
@@ -102,11 +102,11 @@ def test_q1_pencil_is_each_steps_q1() -> None:
     pencil = Q1Pencil(problem.k, problem.sigma, base, (along_b4, along_theta), window)
     points = np.asarray([[-15.0, 0.0], [3.0, r(10.0)], [-30.0, r(-5.0)]])
     excess = pencil.excess(points)
-    xi = np.linspace(0.0, 1.0, 101)
+    xi = np.linspace(0.0, 1.0, 41)
     for (b4, theta), got in zip(points, excess, strict=True):
         path = problem.path(float(b4), float(theta))
         q1 = path_q1(problem.k, problem.sigma, path, path.h * xi)
-        want = max(window[0] - float(np.min(q1)), float(np.max(q1)) - window[1])
+        want = max(window[0] - float(np.min(q1)), float(np.max(q1)) - window[1]) - Q1_TOL
         assert got == pytest.approx(want, abs=1e-12)
 
 
@@ -129,7 +129,10 @@ def test_example_a_window_with_q1_takes_the_active_set_and_beats_the_time_grid(
         old = solver.plan(*CASES["A"], goal_attitude=WINDOW_A, limits=Limits(q1=Q1_A))
     peak = _cost(fast, Objective.MIN_PEAK_TORQUE)
     assert peak <= _cost(old, Objective.MIN_PEAK_TORQUE) * (1.0 + 1e-9)
-    assert fast.solver.iterations < old.solver.iterations
+    # the scan starts on the goal's bound (a point on it is inside the window): one solve, about as
+    # many iterations as without the range (5), where the time grid takes 18
+    free = solver.plan(*CASES["A"], goal_attitude=WINDOW_A)
+    assert fast.solver.iterations <= free.solver.iterations + 1 < old.solver.iterations
 
 
 def _dips(n: int, objective: Objective) -> list[tuple[JointConfig, JointConfig, tuple[float, float]]]:
