@@ -151,8 +151,9 @@ def path_q1(k: Coefficients, sigma: int, path: QuarticPath, omega: Any) -> Any:
 
 def shoulder_q1(k: Coefficients, sigma: int, theta1: Any, u: Any, x: Any) -> Any:
     """q1 = θ1 − θ0 [rad] at θ1, u and x = cos q2 on the branch ``sigma`` (θ0 from u, A.4; numpy)."""
-    q2 = sigma * np.arccos(np.clip(x, -1.0, 1.0))
-    return theta1 - theta0_of_u(k, u, theta1 + q2, np.sin(q2))
+    c2 = np.clip(x, -1.0, 1.0)
+    q2, s2 = sigma * np.arccos(c2), sigma * np.sqrt(1.0 - c2 * c2)  # sin q2 as the motion has it
+    return theta1 - theta0_of_u(k, u, theta1 + q2, s2)
 
 
 def _range_margin(values_lo: float, values_hi: float, rng: tuple[float, float]) -> float:

@@ -16,7 +16,7 @@ import numpy as np
 
 from solver.bounds import Interval
 from solver.certificate import Certificate
-from solver.joint_limits import XBand
+from solver.joint_limits import XBand, x_range_margins
 from solver.nlp import (
     SLOT_HEADROOM,
     Run,
@@ -248,6 +248,15 @@ def optimise_single_step(
             return cert.satisfied
         return not ranges_broken(problem, limits, problem.segment(b4, theta0_final, 1.0), cert)
 
+    q1_slots: Q1Slots | None = None
+
+    def kept(z: FloatArray) -> bool:
+        # certified() for the q1 rows' optimum, q1 at its refined extremes (q1_slots.keeps)
+        cert = problem.certificate(b4_of(z), min(max(float(z[1]), t_lo), t_hi))
+        if not cert.satisfied or q1_slots is None or not q1_slots.keeps(z):
+            return False
+        return not x_range_margins(problem.system, limits, cert.x_min, cert.x_max).broken(limits)
+
     if exact:
         assert nlp.rows is not None
         scan_box = (0.0, 0.0)
@@ -273,13 +282,14 @@ def optimise_single_step(
                 Q1Pencil(problem.k, problem.sigma, low.path, (high.path,), q1_rows) if key.q1_slots else None
             )
             scan = BoxMerit(low, high, criterion(key.objective), refs, flags, curves, q1_scan)
+        if limits.q1 is not None:
+            q1_slots = Q1Slots(problem.k, problem.sigma, path_of, q1_rows, limits.q1)
         z = solve_slots(
             nlp.nlp, run, settings.deadline, start=list(start_z), box=scan_box,
             scan=scan, segment=segment_of, rows=nlp.rows, curves=curves,
             x_slots=x_slots, epigraph=epigraph, bounds={"lbx": lbx, "ubx": ubx, "ubg": 0.0},
             params=lambda taus, own, x, q1: params(settings.margin, taus, own, x, q1),
-            q1_slots=Q1Slots(problem.k, problem.sigma, path_of, q1_rows, limits.q1)
-            if limits.q1 is not None else None,
+            q1_slots=q1_slots,
         )  # fmt: skip
     else:
         z = solve_stages(
@@ -312,9 +322,10 @@ def optimise_single_step(
         dense = Trajectory((problem.segment(b4, theta0_final, duration),)).effort()
         gave_up = not abs(nlp_cost - dense) <= QUADRATURE_TOL * abs(dense)
     if key.q1_slots and not expired(settings.deadline):
-        # the q1 rows' optimum must converge and keep every range (q1 at DENSE_SAMPLES instants): else
-        # the time-grid NLP answers (the rescue below knows no q1)
-        if gave_up or status is not PlanStatus.OK or not certified(z):
+        # the q1 rows' optimum must converge and keep every range (q2 and the disc exactly, q1 at its
+        # refined extremes: what the planner's check at DENSE_SAMPLES instants samples): else the
+        # time-grid NLP answers (the rescue below knows no q1)
+        if gave_up or status is not PlanStatus.OK or not kept(z):
             return optimise_single_step(
                 problem, objective=objective, window=window, theta_range=theta_range,
                 start_point=start_point, limits=limits, duration=duration, fixed_b4=fixed_b4,

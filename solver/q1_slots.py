@@ -143,6 +143,14 @@ class Q1Slots:
             own[i if top else Q1_SLOTS + i] = 1.0
         return np.asarray(xis, dtype=float), own
 
+    def keeps(self, z: FloatArray) -> bool:
+        """True when q1 at z keeps the range itself (``limits``, to LIMIT_TOL) at its ends and its
+        refined extremes: what the planner's check at 20001 instants will find (it samples them)."""
+        ends = shoulder_path(self.k, self.sigma, self.path(z), np.asarray([0.0, 1.0]))
+        values = [*ends.tolist(), *(value for _, value, _ in self.extremes(z))]
+        lo, hi = self.limits
+        return all(lo - LIMIT_TOL <= v <= hi + LIMIT_TOL for v in values)
+
     def missed(self, z: FloatArray, slots: tuple[FloatArray, FloatArray]) -> bool:
         """True when q1 at z leaves the window by more than :meth:`slack` at an extreme, or a binding row
         of ``slots`` (q1is, own) on an extreme says it wrong by more than Q1_TOL (an estimate from a
