@@ -29,6 +29,7 @@ from solver.joint_limits import XBand
 from solver.objectives import Criterion, NlpRefs
 from solver.pencil import QuarticPencil
 from solver.problem import AttitudeWindow
+from solver.q1_slots import Q1Pencil
 from solver.result import PlanStatus
 from solver.segments import QuarticSegment
 from solver.single_step import SingleStepProblem
@@ -61,6 +62,7 @@ class WindowScan:
     torque_limits: bool
     rate_limits: bool
     duration: float
+    q1_window: tuple[float, float] | None = None  # a q1 range's rows: their excess joins the limits
 
 
 class _Intervals:
@@ -91,8 +93,8 @@ class _Curves:
     :class:`~solver.pencil.QuarticPencil` from (0, 0) towards (1, 0) and (0, 1)), and the NLP's
     terms from their curves' squares."""
 
-    def __init__(self, pencil: QuarticPencil, scan: WindowScan, instants: int) -> None:
-        self.pencil, self.scan = pencil, scan
+    def __init__(self, pencil: QuarticPencil, scan: WindowScan, instants: int, q1: Q1Pencil | None) -> None:
+        self.pencil, self.scan, self.q1 = pencil, scan, q1
         self.times = np.linspace(0.0, 1.0, instants) if not scan.criterion.epigraph else np.zeros(0)
 
     def terms(self, weights: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -114,6 +116,8 @@ class _Curves:
                 obj = scan.duration * np.trapezoid(squares[0] + squares[1], self.times, axis=1)
             limit = crit.squared_limit_terms(tau, rates, refs, scan.torque_limits, scan.rate_limits)
             viol = _largest(limit) if limit else np.full(weights.shape[0], -1.0)
+            if self.q1 is not None:
+                viol = np.maximum(viol, self.q1.excess(weights))
         return np.asarray(obj, dtype=float), np.asarray(viol, dtype=float)
 
 
@@ -180,11 +184,16 @@ def window_start(
     if not all(isinstance(seg, QuarticSegment) for seg in corners):
         return None  # the locked step of a degenerate problem: nothing to scan
     base, *directions = (seg for seg in corners if isinstance(seg, QuarticSegment))
+    q1 = None
+    if scan.q1_window is not None:
+        q1 = Q1Pencil(problem.k, problem.sigma, base.path, [d.path for d in directions], scan.q1_window)
     sizes = sorted({level[2] for level in LEVELS})
     # one pencil on every level's time grid, each level's the columns of its grid
     pencil = QuarticPencil(base, directions, np.concatenate([_spaced(0.0, scan.duration, n) for n in sizes]))
     ends = itertools.accumulate(sizes, initial=0)
-    curves = {n: _Curves(pencil.part(slice(a, a + n)), scan, n) for n, a in zip(sizes, ends, strict=False)}
+    curves = {
+        n: _Curves(pencil.part(slice(a, a + n)), scan, n, q1) for n, a in zip(sizes, ends, strict=False)
+    }
     best: tuple[float, float, float] | None = None  # (θ0_fin, fraction, b4)
     t_step, f_step = 0.5 * (t_hi - t_lo), 0.5
     t_mid, f_mid = 0.5 * (t_lo + t_hi), 0.5
