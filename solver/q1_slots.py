@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -105,6 +105,10 @@ class Q1Slots:
     path: Callable[[FloatArray], QuarticPath]
     window: tuple[float, float]
     limits: tuple[float, float]
+    #: the last point's extremes (missed, at and keeps look at the same optimum in turn)
+    _seen: dict[bytes, list[tuple[float, float, bool]]] = field(
+        default_factory=dict, init=False, compare=False, repr=False
+    )
 
     def slack(self) -> tuple[float, float]:
         """How far q1 may pass the window below and above (Q1_TOL, at most half the margin there)."""
@@ -115,6 +119,13 @@ class Q1Slots:
     def extremes(self, z: FloatArray) -> list[tuple[float, float, bool]]:
         """q1's interior extremes at z: (normalised ω, value, True for a maximum), refined, the nearest
         to (or farthest beyond) the window first."""
+        key = np.asarray(z, dtype=float).tobytes()
+        if key not in self._seen:
+            self._seen.clear()
+            self._seen[key] = self._extremes(z)
+        return self._seen[key]
+
+    def _extremes(self, z: FloatArray) -> list[tuple[float, float, bool]]:
         path = self.path(z)
         q = shoulder_path(self.k, self.sigma, path, _DENSE_XI)
         lo, mid, hi = q[:-2], q[1:-1], q[2:]
