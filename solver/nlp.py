@@ -34,6 +34,7 @@ __all__ = [
     "COARSE_TOL",
     "CONVERGED",
     "DEADLINE_STOP",
+    "NO_MIN_REFINEMENT",
     "SLOT_HEADROOM",
     "TIME_LIMITS",
     "Nlp",
@@ -85,6 +86,12 @@ COARSE_TOL = 1e-3
 def coarse_options(options: Mapping[str, Any]) -> dict[str, Any]:
     """``options`` (:func:`ipopt_options`) with the tolerances of a peak-locating stage."""
     return {**options, "ipopt.tol": COARSE_TOL, "ipopt.acceptable_tol": 10.0 * COARSE_TOL}
+
+
+#: No iterative refinement of IPOPT's KKT solves unless their residual asks for it (IPOPT's default is at
+#: least one step per solve): for the window NLP (solver.paper_nlp) and the richer families' NLPs, where
+#: it saved 5-7% of each solve's time without moving an optimum (see their uses).
+NO_MIN_REFINEMENT: dict[str, Any] = {"ipopt.min_refinement_steps": 0}
 
 
 #: The constraint violation IPOPT may leave in the active-set NLPs (:mod:`solver.step_slots`): its

@@ -19,7 +19,7 @@ import numpy as np
 
 from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
-from solver.nlp import Nlp, Params, Solve, cached, coarse_options, slot_options
+from solver.nlp import NO_MIN_REFINEMENT, Nlp, Params, Solve, cached, coarse_options, slot_options
 from solver.nlp import solver_builds as _solver_builds
 from solver.nlp_step import edge_rows, shoulder_angle, step_params
 from solver.objectives import NlpRefs, criterion
@@ -34,7 +34,7 @@ __all__ = ["FixedTheta", "PaperNlp", "PaperStructure", "paper_nlp", "solver_buil
 #: of the KKT solves unless their residual asks for it (measured on bench/plan_latency.py's 102 window
 #: requests: 6.17 IPOPT iterations per request instead of 6.20, ~5% less time per solve, every optimum
 #: within 5e-15 of the refined one's peak).
-WINDOW_OPTIONS: dict[str, Any] = {"ipopt.min_refinement_steps": 0}
+WINDOW_OPTIONS: dict[str, Any] = NO_MIN_REFINEMENT
 
 
 @dataclass(frozen=True)
