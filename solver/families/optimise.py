@@ -47,7 +47,13 @@ _KEEP_TOL = 1e-12
 #: iterative refinement of the KKT solves (:data:`solver.nlp.NO_MIN_REFINEMENT`): measured on
 #: bench/plan_latency.py's 22 (8, 4) requests, interleaved in one process, 0.94 of the time per plan
 #: (37.9 IPOPT iterations per plan instead of 37.6), every dense peak within 2.3e-12 or lower (one by 1.3e-6).
-_IPOPT_EXTRA: dict[str, Any] = {"ipopt.acceptable_iter": 3, **driver.NO_MIN_REFINEMENT}
+#: Common subexpressions of the NLP's functions evaluated once (CasADi's ``cse``): the same way, 0.96 of
+#: the time per plan (37.2 iterations), every dense peak within 3.7e-12; the first plan builds as fast.
+_IPOPT_EXTRA: dict[str, Any] = {
+    "ipopt.acceptable_iter": 3,
+    **driver.NO_MIN_REFINEMENT,
+    "oracle_options": {"cse": True},
+}
 #: IPOPT's tolerance for the richer families is at least this: tighter changes their optimal cost by
 #: less than 1e-11 (relative) and costs iterations.
 _TOL_FLOOR = 1e-8
