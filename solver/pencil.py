@@ -13,7 +13,8 @@ import numpy as np
 import numpy.typing as npt
 
 from solver.dynamics import arm_loads, base_acceleration, joint_torques
-from solver.segments import QuarticSegment, _timing
+from solver.polynomial import quintic_in_time
+from solver.segments import QuarticSegment
 
 __all__ = ["QuarticPencil"]
 
@@ -31,7 +32,7 @@ class QuarticPencil:
     def __init__(self, base: QuarticSegment, directions: Sequence[QuarticSegment], t: FloatArray) -> None:
         self.base = base
         p = base.path
-        s, ds, dds = _timing(t, base.duration)
+        s, ds, dds = quintic_in_time(t, base.duration)
         omega = p.h * s
         self._rates = (p.h * ds, p.h * dds)
         self._at = p.x(omega)

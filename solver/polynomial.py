@@ -16,7 +16,7 @@ import numpy.typing as npt
 from solver.model import Coefficients
 from solver.transform import x_of_v
 
-__all__ = ["QuarticPath", "quintic", "quintic_peak_acceleration", "quintic_peak_rate"]
+__all__ = ["QuarticPath", "quintic", "quintic_in_time", "quintic_peak_acceleration", "quintic_peak_rate"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -31,6 +31,14 @@ def quintic(tau: Any) -> tuple[Any, Any, Any]:
     ds = 30.0 * tau2 * (1.0 - tau) * (1.0 - tau)
     dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
     return s, ds, dds
+
+
+def quintic_in_time(t: FloatArray, duration: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """s, ds/dt and d²s/dt² of the quintic at instants ``t`` [s] of a step of ``duration`` [s]
+    (``t`` clipped to the step)."""
+    tau = np.clip(np.asarray(t, dtype=float) / duration, 0.0, 1.0)
+    s, ds, dds = quintic(tau)
+    return s, ds / duration, dds / duration**2
 
 
 def quintic_peak_rate() -> float:

@@ -21,7 +21,7 @@ from scipy.integrate import simpson
 from solver.dynamics import arm_loads, elbow_rates
 from solver.model import Coefficients
 from solver.motion import Motion, motion_from_paths
-from solver.polynomial import QuarticPath, quintic
+from solver.polynomial import QuarticPath, quintic_in_time
 
 __all__ = [
     "ElbowSegment",
@@ -74,12 +74,6 @@ class Segment(Protocol):
         ...
 
 
-def _timing(t: FloatArray, duration: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-    tau = np.clip(np.asarray(t, dtype=float) / duration, 0.0, 1.0)
-    s, ds, dds = quintic(tau)
-    return s, ds / duration, dds / duration**2
-
-
 @dataclass(frozen=True)
 class QuarticSegment:
     """The regular step: w = θ1 = w_in + h s(t/T), u = quartic(w), q2 = σ acos(x(w))."""
@@ -101,7 +95,7 @@ class QuarticSegment:
     def _elbow(self, t: FloatArray) -> tuple[FloatArray, ...]:
         """(ω, ω̇, ω̈, cos q2, sin q2, q̇2, q̈2) at local instants ``t``."""
         p = self.path
-        s, ds, dds = _timing(t, self.duration)
+        s, ds, dds = quintic_in_time(t, self.duration)
         omega, d_omega, dd_omega = p.h * s, p.h * ds, p.h * dds
         x, dx, ddx = p.x(omega)
         return omega, d_omega, dd_omega, *self._elbow_at(x, dx, ddx, d_omega, dd_omega)
@@ -179,7 +173,7 @@ class LockedElbowSegment:
 
     def evaluate(self, t: FloatArray) -> Motion:
         """The motion at local instants ``t``."""
-        s, ds, dds = _timing(t, self.duration)
+        s, ds, dds = quintic_in_time(t, self.duration)
         ones = np.ones_like(s)
         zeros = np.zeros_like(s)
         theta1 = self.theta1_start + self.delta_theta1 * s
@@ -219,7 +213,7 @@ class ElbowSegment:
     def evaluate(self, t: FloatArray) -> Motion:
         """The motion at local instants ``t``."""
         k = self.k
-        s, ds, dds = _timing(t, self.duration)
+        s, ds, dds = quintic_in_time(t, self.duration)
         dq = self.q2_end - self.q2_start
         q2 = self.q2_start + dq * s
         c2, s2 = np.cos(q2), np.sin(q2)
