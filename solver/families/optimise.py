@@ -49,6 +49,10 @@ _KEEP_TOL = 1e-12
 #: (37.9 IPOPT iterations per plan instead of 37.6), every dense peak within 2.3e-12 or lower (one by 1.3e-6).
 #: Common subexpressions of the NLP's functions evaluated once (CasADi's ``cse``): the same way, 0.96 of
 #: the time per plan (37.2 iterations), every dense peak within 3.7e-12; the first plan builds as fast.
+#: Both change IPOPT's arithmetic at round-off level, and a few (8, 4) requests have several local
+#: optima that close: of 186 plans (62 bench requests × min_peak_torque, min_torque_squared, min_time)
+#: 179 are unchanged to 1e-9, one min_peak_torque plan's peak is 0.33% lower, one min_time plan 0.17%
+#: longer, the other five within 1.2e-5 (docs/method.md, "The richer families' local optima").
 _IPOPT_EXTRA: dict[str, Any] = {
     "ipopt.acceptable_iter": 3,
     **driver.NO_MIN_REFINEMENT,
