@@ -208,3 +208,57 @@ def test_seeded_refine_requests_all_refine() -> None:
         result = _refined(start, goal, duration)
         assert result.success and result.refinement is not None, result.message
         assert result.refinement.converged, (start, goal, duration, result.refinement.reason)
+
+
+# fuzzing (qa): an elbow within 1e-5 rad of straight at an end of a smooth step (not singular: the
+# step must leave it) makes a torque spike within ~1e-4 of the step's duration from that end, narrower
+# than the peak grid's spacing; the reported peaks and the limit check must still see it
+
+NEAR_STRAIGHT = (
+    JointConfig(2.538574608872163, -13.398297593204296, -13.398287593204296),  # q2 = 1e-5 rad
+    JointConfig(-9.087849066360805, 2.1171278847416968, 2.4644198950063974),
+)
+
+
+def _dense_peaks(plan: solver.Plan) -> list[float]:
+    """max |τ1|, |τ2|, |q̇1|, |q̇2| of the one-step ``plan``: the largest of 400001 uniform and 200001
+    geometric instants (towards either end), then 100001 instants about it."""
+    d = plan.duration
+    near = np.geomspace(1e-12, 1e-1, 200_001) * d
+    t = np.concatenate([np.linspace(0.0, d, 400_001), near, d - near])
+    m = plan.trajectory.evaluate(t)
+    out = []
+    for name in ("tau1", "tau2", "d_q1", "d_q2"):
+        j = int(np.argmax(np.abs(getattr(m, name))))
+        step = max(abs(t[j] - t[j - 1]), abs(t[(j + 1) % t.size] - t[j]), 1e-3 * d / 400_000)
+        fine = np.linspace(max(0.0, t[j] - 50 * step), min(d, t[j] + 50 * step), 100_001)
+        out.append(float(np.max(np.abs(getattr(plan.trajectory.evaluate(fine), name)))))
+    return out
+
+
+@pytest.mark.parametrize(
+    ("objective", "limits"),
+    [
+        (Objective.MIN_PEAK_TORQUE, Limits()),
+        (Objective.MIN_PEAK_TORQUE, Limits(torque=(70.0, 70.0))),
+        (Objective.MIN_TIME, Limits(torque=(1.0, 1.0))),
+    ],
+)
+def test_a_spike_next_to_a_near_straight_elbow_is_in_the_peaks(objective: Objective, limits: Limits) -> None:
+    """The step from q2 = 1e-5 rad peaks at |τ1| = 99.5 N m 13 ms into its 10 s (the grid of 1001
+    instants saw 63.3 N m): the reported peaks are the dense ones, and a plan keeps its torque limits
+    (before: OK with |τ1| = 99.5 N m under a 70 N m limit, and a min_time plan at 1.57 N m under 1).
+    Within 1e-5: so near q2 = 0, 1 − cos q2 = 5e-11 carries a relative rounding of 4e-6, and so do the
+    torques evaluated there."""
+    free = solver.AttitudeWindow.free()
+    result = solver.plan(*NEAR_STRAIGHT, objective=objective, limits=limits, goal_attitude=free, samples=11)
+    if result.plan is None:
+        assert result.status is PlanStatus.LIMITS_INFEASIBLE and limits.torque is not None, result.message
+        return
+    assert result.status is PlanStatus.OK
+    dense = _dense_peaks(result.plan)
+    reported = (*result.plan.peak_torque, *result.plan.peak_joint_rate)
+    for got, want in zip(reported, dense, strict=True):
+        assert got == pytest.approx(want, rel=1e-5)
+    if limits.torque is not None:
+        assert max(dense[0] / limits.torque[0], dense[1] / limits.torque[1]) <= 1.0 + 1e-5
