@@ -305,6 +305,13 @@ class CollocationSegment:
         local = self.nodes[:, idx]  # (6, len, d + 1)
         return np.einsum("slr,lr->sl", local, values), np.einsum("slr,lr->sl", local, slopes) / step
 
+    def break_instants(self) -> FloatArray:
+        """Both sides of each boundary between intervals [s]: the accelerations (the rate polynomials'
+        slopes), hence the torques, jump there, and a peak may be one of these one-sided limits."""
+        step = self.duration / self.intervals
+        inner = np.arange(1, self.intervals) * step
+        return np.concatenate([inner, inner + 2e-9 * step])  # an end belongs to its interval (_polys)
+
     def evaluate(self, t: FloatArray) -> Motion:
         """The motion at local instants ``t`` in [0, duration]."""
         t = np.asarray(t, dtype=float)

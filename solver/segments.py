@@ -45,11 +45,10 @@ PEAK_GRID = 1001
 #: duration from that end (1e-4 for q2 = 1e-5 rad), narrower than the spacing of :data:`PEAK_GRID`.
 END_FRACTIONS = np.geomspace(1e-9, 4.0 / (PEAK_GRID - 1), 121)
 
-#: |sin q2| at a step's end below which :func:`_end_spikes` looks for a spike next to it (at q2 = 0.1
-#: rad the spike lies 2e-2 of the duration from the end, 20 spacings of the uniform grid).
+#: |sin q2| at a step's end below which :func:`_end_spikes` looks for a spike next to it (q2 = 0.1 rad:
+#: 2e-2 of the duration from the end, 20 spacings of the uniform grid).
 _NEAR_SINGULAR_SIN = 0.1
-
-#: The samples of a motion whose peaks :meth:`Trajectory.peaks` reports, in its order.
+_SAME_PEAK = 1.0 + 1e-9  # an extra sample within this factor of the grid's peak is that peak (rounding)
 _PEAK_FIELDS = ("tau1", "tau2", "d_q1", "d_q2")
 
 
@@ -319,11 +318,14 @@ class Trajectory:
 
     def peaks(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """(peak |τ1|, |τ2|) [N m] and (peak |q̇1|, |q̇2|) [rad/s] on a dense grid of each segment."""
-        tau = [0.0, 0.0]
-        rate = [0.0, 0.0]
+        tau, rate = [0.0, 0.0], [0.0, 0.0]
         for seg in self.segments:
             m = seg.evaluate(np.linspace(0.0, seg.duration, PEAK_GRID))
             p = _end_spikes(seg, [peak_of(getattr(m, name)) for name in _PEAK_FIELDS])
+            if hasattr(seg, "break_instants"):  # a collocation step's torques jump between intervals
+                at = seg.evaluate(seg.break_instants())
+                jumps = [float(np.max(np.abs(getattr(at, f)))) for f in _PEAK_FIELDS]
+                p = [jump if jump > v * _SAME_PEAK else v for v, jump in zip(p, jumps, strict=True)]
             tau = [max(tau[0], p[0]), max(tau[1], p[1])]
             rate = [max(rate[0], p[2]), max(rate[1], p[3])]
         return (tau[0], tau[1]), (rate[0], rate[1])
@@ -340,8 +342,7 @@ def _end_spikes(seg: Segment, peaks: list[float]) -> list[float]:
         or min(abs(math.sin(seg.q2_start)), abs(math.sin(seg.q2_end))) >= _NEAR_SINGULAR_SIN
     ):
         return peaks
-    d = seg.duration
-    n = END_FRACTIONS.size
+    d, n = seg.duration, END_FRACTIONS.size
     t = np.concatenate([END_FRACTIONS * d, d - END_FRACTIONS * d])
     m = seg.evaluate(t)
     for k, name in enumerate(_PEAK_FIELDS):
@@ -349,7 +350,7 @@ def _end_spikes(seg: Segment, peaks: list[float]) -> list[float]:
         for side in (slice(0, n), slice(n, 2 * n)):
             a, ts = values[side], t[side]
             j = int(np.argmax(a))
-            if not a[j] > peaks[k]:
+            if not a[j] > peaks[k] * _SAME_PEAK:
                 continue
             lo, hi = sorted((float(ts[max(j - 1, 0)]), float(ts[min(j + 1, n - 1)])))
             fine = getattr(seg.evaluate(np.linspace(lo, hi, 65)), name)

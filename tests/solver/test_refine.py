@@ -273,3 +273,29 @@ def test_settings_are_validated(field: str, value: object) -> None:
     with pytest.raises(InputError) as err:
         RefineSettings(**{field: value})  # type: ignore[arg-type]
     assert err.value.field.endswith(field)
+
+
+def test_peaks_include_the_torque_jumps_between_intervals() -> None:
+    """A collocation step's accelerations, hence its torques, jump between its intervals; a peak at a
+    jump is a one-sided limit no interior sample reaches. Fuzzing (qa) found a refined multi-step plan
+    (a slow 1e6 s base turn of 3.6°) whose peak |τ1| sits at the end of interval 52 of 70: reported
+    3.136e-9 N m, 5% under the 3.30e-9 N m of the motion it returns."""
+    result = solver.plan(
+        JointConfig(1.198851747836756e-09, -7.297169687177081e-10, 1.4038837410654537),
+        JointConfig(0.0, -7.297169687177081e-10, 1.4038837410654537),
+        duration=1e6,
+        objective=solver.Objective.MIN_TORQUE_SQUARED,
+        method=solver.Method.MULTI_STEP,
+        goal_attitude=solver.AttitudeWindow(-0.03532573929401835, -0.03532573929401835),
+        samples=11,
+        refine=True,
+    )
+    assert result.status is PlanStatus.OK and result.plan is not None, result.message
+    (seg,) = result.plan.trajectory.segments
+    assert isinstance(seg, CollocationSegment)
+    step = seg.duration / seg.intervals
+    inner = np.arange(1, seg.intervals) * step
+    t = np.concatenate([np.linspace(0.0, seg.duration, 200_001), inner, inner + 1e-6 * step])
+    m = seg.evaluate(t)
+    for got, samples in zip(result.plan.peak_torque, (m.tau1, m.tau2), strict=True):
+        assert got == pytest.approx(float(np.max(np.abs(samples))), rel=1e-6)
