@@ -37,6 +37,7 @@ from app.cli_io import (
     problem_text,
     read_text,
     write_json,
+    writing,
 )
 from app.cli_summaries import feasibility_summary, plan_summary
 from atlas.cli import add_atlas_parser
@@ -89,7 +90,9 @@ def _run_plan(request: PlanRequest, out: Path | None, figures_dir: Path | None, 
         if figures_dir is not None and problem.code not in INPUT_CODES:
             # The feasibility map of a refused request still shows why.
             solved = drawing.solve(request)
-            for path in drawing.write_figures(solved, figures_dir, fmt):
+            with writing("--figures", figures_dir):
+                written = drawing.write_figures(solved, figures_dir, fmt)
+            for path in written:
                 sys.stderr.write(f"ffplan: wrote {path}\n")
         return exit_for(problem)
     sys.stdout.write(plan_summary(request, plan))
@@ -97,7 +100,9 @@ def _run_plan(request: PlanRequest, out: Path | None, figures_dir: Path | None, 
         write_json(out, plan)
         sys.stdout.write(f"{'plan'.ljust(11)}  written to {out}\n")
     if figures_dir is not None:
-        paths = drawing.write_figures(drawing.solve(request), figures_dir, fmt)
+        solved = drawing.solve(request)
+        with writing("--figures", figures_dir):
+            paths = drawing.write_figures(solved, figures_dir, fmt)
         sys.stdout.write(f"{'figures'.ljust(11)}  {', '.join(str(p) for p in paths)}\n")
     return EXIT_OK
 
@@ -210,12 +215,23 @@ def _add_figure_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=["png", "svg"], default="png", help="figure format (default: png)")
 
 
+def _port(text: str) -> int:
+    """``--port``'s value: an integer from 0 (any free port) to 65535, as FFPLAN_PORT."""
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{port} is not a TCP port: give 0 to 65535")
+    return port
+
+
 def _register_serve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     serve = sub.add_parser(
         "serve", help="run the HTTP service and the web page", description=cmd_serve.__doc__
     )
     serve.add_argument("--host", help="interface to listen on (default: FFPLAN_HOST or 127.0.0.1)")
-    serve.add_argument("--port", type=int, help="TCP port (default: FFPLAN_PORT or 8000)")
+    serve.add_argument("--port", type=_port, help="TCP port, 0 to 65535 (default: FFPLAN_PORT or 8000)")
     serve.set_defaults(func=cmd_serve)
 
 

@@ -28,6 +28,7 @@ from app.cli_io import (
     parse,
     problem_text,
     read_text,
+    writing,
 )
 from app.cli_summaries import deg
 
@@ -111,8 +112,9 @@ def run_batch(source: str, out: Path | None) -> int:
     lines, total = _lines(source)
     sink: TextIO | None = None
     if out is not None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        sink = out.open("w", encoding="utf-8")
+        with writing("--out", out):
+            out.parent.mkdir(parents=True, exist_ok=True)
+            sink = out.open("w", encoding="utf-8")
     status = EXIT_OK
     done = ok = 0
     started = time.monotonic()

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, TypeVar
 
@@ -25,6 +27,7 @@ __all__ = [
     "problem_text",
     "read_text",
     "write_json",
+    "writing",
 ]
 
 EXIT_OK = 0
@@ -93,7 +96,20 @@ def exit_for(problem: ApiProblem) -> int:
     return EXIT_BAD_INPUT if problem.code in INPUT_CODES else EXIT_REFUSED
 
 
-def write_json(path: Path, model: BaseModel) -> None:
-    """Write ``model`` as indented JSON to ``path`` (creating its folder)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(model.model_dump_json(indent=2) + "\n", encoding="utf-8")
+@contextmanager
+def writing(flag: str, path: Path) -> Iterator[None]:
+    """A failure to write ``path``, the value of the option ``flag``, as :class:`BadInput` naming both
+    (a directory, a folder that is a file, no permission: the option is wrong, not ffplan)."""
+    try:
+        yield
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        raise BadInput(f"{flag} {path}: cannot write there ({reason})") from None
+
+
+def write_json(path: Path, model: BaseModel, flag: str = "--out") -> None:
+    """Write ``model`` as indented JSON to ``path`` (creating its folder); ``flag`` names the option
+    that gave ``path`` when it cannot be written (:func:`writing`)."""
+    with writing(flag, path):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(model.model_dump_json(indent=2) + "\n", encoding="utf-8")

@@ -149,3 +149,43 @@ def test_a_bug_is_one_line_and_exit_3(
     assert main(["plan", "--batch", str(batch), "--out", str(out)]) == 3
     answers = [json.loads(line) for line in out.read_text(encoding="utf-8").splitlines()]
     assert [(a["status"], a.get("code")) for a in answers] == [("error", "internal_error"), ("ok", None)]
+
+
+# fuzzing (qa): an output path that cannot be written, or a port no socket has, is a bad flag (exit 2,
+# the flag named), not an internal error (exit 3 with an OSError's text) nor a server on another port
+
+
+def _bad_flag(argv: list[str], flag: str, capsys: pytest.CaptureFixture[str]) -> str:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert flag in err and "internal error" not in err and "Traceback" not in err, err
+    return err
+
+
+@pytest.mark.parametrize("command", ["plan", "feasibility", "batch"])
+def test_an_out_path_that_cannot_be_written_exits_2(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    request = tmp_path / "a.json"
+    request.write_text(json.dumps(A_BODY), encoding="utf-8")
+    args = ["plan", "--batch"] if command == "batch" else [command]
+    for out in (tmp_path, request / "inside-a-file.json"):  # a directory; a folder that is a file
+        err = _bad_flag([*args, str(request), "--out", str(out)], "--out", capsys)
+        assert str(out) in err
+
+
+def test_a_figures_folder_that_cannot_be_made_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    request = tmp_path / "a.json"
+    request.write_text(json.dumps(A_BODY), encoding="utf-8")
+    _bad_flag(["plan", str(request), "--figures", str(request)], "--figures", capsys)
+
+
+@pytest.mark.parametrize("port", ["-1", "65536", "99999"])
+def test_a_port_out_of_range_exits_2(port: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main(["serve", "--port", port])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert "--port" in err and "0 to 65535" in err, err
