@@ -95,7 +95,10 @@ def prepare(out: Path, spec_json: str, version: str, schema: pa.Schema, cases: i
     digest = spec_digest(spec_json)
     if out.exists() and not out.is_dir():
         raise AtlasSpecError(f"--out {out}: exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:  # a parent that is a file, no permission, a read-only file system
+        raise AtlasSpecError(f"--out {out}: cannot be made ({error.strerror or error})") from None
     if (out / MANIFEST).exists():
         manifest = read_manifest(out)
         if manifest.get("spec_sha256") != digest:

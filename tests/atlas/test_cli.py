@@ -95,3 +95,14 @@ def test_bad_specs_and_options_exit_2_before_any_work(
     assert message in captured.err and captured.err.startswith("ffplan: error:")
     assert captured.out == ""
     assert not (tmp_path / "out").exists()
+
+
+def test_an_out_directory_that_cannot_be_made_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Fuzzing (qa): --out inside a regular file (mkdir fails) was an internal error (exit 3)."""
+    spec = write_json(tmp_path / "spec.json", FEASIBILITY_SPEC)
+    out = tmp_path / "spec.json" / "atlas"
+    assert main(["atlas", str(spec), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("ffplan: error:") and f"--out {out}: cannot be made" in err, err
