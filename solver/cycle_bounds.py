@@ -47,6 +47,9 @@ __all__ = [
 
 #: Counts beyond this are not computed (least_cycles answers None).
 MAX_COUNT = 1e15
+#: Equivalent goal attitudes (θ0 + 2πm) within the tight bounds that attitude orientation tries at most,
+#: nearest the bounds' middle first: a base that barely resists its arm (f1 ~ 1e16) has ~1e15 of them.
+MAX_EQUIVALENTS = 64
 #: Relative slack [rad per rad] in the cycle count, so that a request on a bound needs no extra cycle.
 COUNT_TOL = 1e-9
 
@@ -176,8 +179,8 @@ def orientation_targets(
     system: System, start: JointConfig, goal: JointConfig, rng: CycleRange
 ) -> tuple[list[float], float]:
     """The goal attitudes equivalent to the goal's θ0 (θ0 + 2πm): those within the tight bounds, nearest
-    to the middle of the bounds first, and the one that needs the fewest cycles (fewest: the least
-    rotation). ``rng`` gives the cycles' capacity."""
+    to the middle of the bounds first (the :data:`MAX_EQUIVALENTS` nearest), and the one that needs the
+    fewest cycles (fewest: the least rotation). ``rng`` gives the cycles' capacity."""
     k = system.coefficients
     cap = cycle_capacity(system, rng)
     d02 = k.delta_theta02(start.q2, goal.q2)
@@ -186,7 +189,9 @@ def orientation_targets(
     width = cap.half_width * abs(d1)
     two_pi = 2.0 * math.pi
     lo_m, hi_m = math.ceil((-width - e0) / two_pi - COUNT_TOL), math.floor((width - e0) / two_pi + COUNT_TOL)
-    inside = sorted(range(lo_m, hi_m + 1), key=lambda m: abs(e0 + two_pi * m))
+    mid = min(max(round(-e0 / two_pi), lo_m), hi_m)  # every one of the nearest lies within ±MAX of it
+    near = range(max(lo_m, mid - MAX_EQUIVALENTS), min(hi_m, mid + MAX_EQUIVALENTS) + 1)
+    inside = sorted(near, key=lambda m: abs(e0 + two_pi * m))[:MAX_EQUIVALENTS]
     centre = round(-e0 / two_pi)
     candidates = [centre - 1, centre, centre + 1]
 

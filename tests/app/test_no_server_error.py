@@ -108,3 +108,43 @@ def test_plan_and_feasibility_never_answer_500(tc: TestClient, body: dict[str, A
         FeasibilityResponse.model_validate_json(response.content)
     else:
         assert ProblemDetail.model_validate_json(response.content).code == "validation_error"
+
+
+#: Schemathesis (qa run, seed 777): attitude orientation for a base of 1e-6 kg m² under links of 1e8
+#: kg m², whose tight bounds hold ~1e15 equivalent attitudes, answered 500 (MemoryError listing them).
+HEAVY_ARM_ORIENTATION: dict[str, Any] = {
+    "system": {
+        "bodies": [
+            {"mass_kg": 5017348.558758602, "inertia_kgm2": 1e-6, "l_m": 9.033247542776481, "r_m": 0},
+            {
+                "mass_kg": 8378306.756892985,
+                "inertia_kgm2": 401649141.5246318,
+                "l_m": 1.9,
+                "r_m": 30.58959877173538,
+            },
+            {"mass_kg": 3981848.568085586, "inertia_kgm2": 315029747.24903655, "l_m": 100.0, "r_m": 0.0},
+        ]
+    },
+    "start": {
+        "theta0_deg": 0.0,
+        "end_effector_m": [-97.69992310984435, 1.175494351e-38],
+        "elbow": "negative",
+    },
+    "goal": {"theta0_deg": 1.1, "theta1_deg": 0.0, "theta2_deg": 0.0},
+    "method": "three_step",
+    "objective": "min_torque_squared",
+    "attitude": "orientation",
+    "max_sweep_deg": 59.60857166883846,
+    "refine": True,
+}
+
+
+def test_orientation_among_countless_equivalent_attitudes_is_not_a_server_error(tc: TestClient) -> None:
+    for path in ("/v1/plan", "/v1/feasibility"):
+        body = HEAVY_ARM_ORIENTATION
+        if path == "/v1/feasibility":
+            body = {
+                k: v for k, v in body.items() if k in ("system", "start", "goal", "attitude", "max_sweep_deg")
+            }
+        response = tc.post(path, json=body)
+        assert response.status_code in (200, 422), response.text

@@ -262,3 +262,32 @@ def test_a_spike_next_to_a_near_straight_elbow_is_in_the_peaks(objective: Object
         assert got == pytest.approx(want, rel=1e-5)
     if limits.torque is not None:
         assert max(dense[0] / limits.torque[0], dense[1] / limits.torque[1]) <= 1.0 + 1e-5
+
+
+# fuzzing (qa, schemathesis): a base that barely resists its arm (inertia 1e-6 kg m² under links of
+# 1e8 kg m²) has f1 ~ 1e16, so its tight bounds hold ~1e15 attitudes equivalent to the goal's; listing
+# them all for attitude orientation raised MemoryError (a 500 from the service)
+
+HEAVY_ARM = System(
+    (
+        Body(5017348.558758602, 1e-6, 9.033247542776481, 0.0),
+        Body(8378306.756892985, 401649141.5246318, 1.9, 30.58959877173538),
+        Body(3981848.568085586, 315029747.24903655, 100.0, 0.0),
+    )
+)
+
+
+@pytest.mark.parametrize("method", [Method.AUTO, Method.SINGLE_STEP, Method.THREE_STEP])
+def test_orientation_among_countless_equivalent_attitudes_answers(method: Method) -> None:
+    start = solver.EndEffectorConfig(0.0, -97.69992310984435, 0.0, -1)
+    goal = JointConfig(r(1.1), 0.0, 0.0)
+    began = time.monotonic()
+    result = solver.plan(
+        start, goal, system=HEAVY_ARM, method=method, attitude=solver.Attitude.ORIENTATION, samples=11
+    )
+    report = solver.feasibility(HEAVY_ARM, start, goal, attitude=solver.Attitude.ORIENTATION)
+    assert time.monotonic() - began < 10.0
+    assert result.message and report.verdict in solver.Verdict
+    if result.plan is not None:
+        turns = (result.plan.theta0_final - goal.theta0) / (2.0 * math.pi)
+        assert turns == pytest.approx(round(turns), abs=1e-6)
