@@ -27,8 +27,10 @@ from solver.refine import MomentumCertificate, RefineSettings
 from solver.result import Method, Plan, PlanResult, PlanStatus, Refinement, SolverStats
 from solver.segments import SegmentKind
 from solver.single_step import SingleStepProblem
+from solver.validation import DURATION_RANGE
 
 __all__ = [
+    "DURATION_RANGE",
     "U_DEGREES",
     "W_EXTRAS",
     "Attitude",

@@ -33,7 +33,7 @@ from solver.result import PlanStatus
 from solver.single_step import SingleStepProblem, band_names
 from solver.step_range import SingleStepRange
 from solver.theta_range import exact_theta0_range
-from solver.validation import check_ranges
+from solver.validation import check_ranges, check_types
 from solver.window_scan import window_map
 
 __all__ = [
@@ -271,8 +271,9 @@ def feasibility(
     is ``multi_step`` when ``allow_cycles`` and some count of cycles (sweeps <= ``max_sweep`` [rad])
     reaches the goal; ``attitude`` ORIENTATION reports on the cheapest equivalent θ0 (θ0 + 2πm).
     """
-    settings = settings or SolverSettings()
+    settings = settings if settings is not None else SolverSettings()
     limits = limits if limits is not None else Limits()
+    check_types(limits, goal_attitude, settings)
     s, g = resolve_endpoints(system, start, goal)
     fixed = goal_attitude is None and attitude is Attitude.ANGLE
     check_ranges(system, limits, s, g, goal_theta0=fixed)

@@ -106,6 +106,14 @@ class AttitudeWindow:
                 raise InputError(f"goal.theta0_window.{name}", v, "must be a number")
         if self.lo > self.hi:
             raise InputError("goal.theta0_window", (self.lo, self.hi), "needs lo <= hi")
+        if self.lo == math.inf:
+            raise InputError(
+                "goal.theta0_window.lo", self.lo, "must be below +inf (the window holds no attitude)"
+            )
+        if self.hi == -math.inf:
+            raise InputError(
+                "goal.theta0_window.hi", self.hi, "must be above -inf (the window holds no attitude)"
+            )
 
     @classmethod
     def free(cls) -> AttitudeWindow:
@@ -141,15 +149,17 @@ class SolverSettings:
     deadline: float | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
+        real = {n: isinstance(v, int | float) and not isinstance(v, bool) for n, v in vars(self).items()}
+        whole = {n: is_real and isinstance(getattr(self, n), int) for n, is_real in real.items()}
         rules = [
-            ("margin", 0.0 <= self.margin < 0.5, "must be in [0, 0.5)"),
-            ("grid", isinstance(self.grid, int) and 3 <= self.grid <= 10_000,
-             "must be an integer in [3, 10000]"),
-            ("time_grid", isinstance(self.time_grid, int) and 7 <= self.time_grid <= 10_000,
+            ("margin", real["margin"] and 0.0 <= self.margin < 0.5, "must be in [0, 0.5)"),
+            ("grid", whole["grid"] and 3 <= self.grid <= 10_000, "must be an integer in [3, 10000]"),
+            ("time_grid", whole["time_grid"] and 7 <= self.time_grid <= 10_000,
              "must be an integer in [7, 10000]"),
-            ("max_iter", isinstance(self.max_iter, int) and self.max_iter >= 1, "must be an integer >= 1"),
-            ("max_cpu_time", math.isfinite(self.max_cpu_time) and self.max_cpu_time > 0.0, "must be > 0 s"),
-            ("tol", math.isfinite(self.tol) and self.tol > 0.0, "must be > 0"),
+            ("max_iter", whole["max_iter"] and self.max_iter >= 1, "must be an integer >= 1"),
+            ("max_cpu_time", real["max_cpu_time"] and math.isfinite(self.max_cpu_time)
+             and self.max_cpu_time > 0.0, "must be > 0 s"),
+            ("tol", real["tol"] and math.isfinite(self.tol) and self.tol > 0.0, "must be > 0"),
             ("deadline", self.deadline is None or (isinstance(self.deadline, int | float)
                                                   and math.isfinite(self.deadline)),
              "must be None or a finite time.monotonic() instant"),

@@ -22,6 +22,7 @@ if TYPE_CHECKING:
     from solver.problem import Limits
 
 __all__ = [
+    "DURATION_RANGE",
     "check_choice",
     "check_duration",
     "check_finite",
@@ -31,7 +32,12 @@ __all__ = [
     "check_real",
     "check_request",
     "check_samples",
+    "check_types",
 ]
+
+#: Durations [s] a request may ask for (a microsecond to about 32 years): beyond, the torques' 1/T² and
+#: the optimisers' scaling over- or underflow (1e-300 s and 1e200 s raised OverflowError).
+DURATION_RANGE = (1e-6, 1e9)
 
 
 def check_real(field: str, value: Any) -> float:
@@ -56,6 +62,9 @@ def check_duration(duration: Any, field: str = "duration") -> float:
         raise InputError(field, duration, "must be a finite number of seconds")
     if duration <= 0.0:
         raise InputError(field, duration, "must be > 0 s")
+    lo, hi = DURATION_RANGE
+    if not lo <= duration <= hi:
+        raise InputError(field, duration, f"must be in [{lo:g}, {hi:g}] s")
     return float(duration)
 
 
@@ -116,6 +125,19 @@ def check_range(
     return lo, hi
 
 
+def check_types(limits: Any, goal_attitude: Any, settings: Any) -> None:
+    """InputError unless ``limits`` is a Limits, ``goal_attitude`` an AttitudeWindow or None and
+    ``settings`` a SolverSettings (the arguments :func:`solver.plan` and :func:`solver.feasibility` share)."""
+    from solver.problem import AttitudeWindow, Limits, SolverSettings
+
+    if not isinstance(limits, Limits):
+        raise InputError("limits", limits, "must be a Limits")
+    if goal_attitude is not None and not isinstance(goal_attitude, AttitudeWindow):
+        raise InputError("goal_attitude", goal_attitude, "must be an AttitudeWindow or None")
+    if not isinstance(settings, SolverSettings):
+        raise InputError("settings", settings, "must be a SolverSettings")
+
+
 def check_request(problem: PlanningProblem) -> None:
     """The rules of a planning request, its fields alone and across fields (see
     :class:`~solver.planner.PlanningProblem`); the first broken one raises InputError."""
@@ -127,6 +149,7 @@ def check_request(problem: PlanningProblem) -> None:
 
     if not isinstance(problem.system, System):
         raise InputError("system", problem.system, "must be a System")
+    check_types(problem.limits, problem.goal_attitude, problem.settings)
     if not isinstance(problem.objective, Objective):
         raise InputError("objective", problem.objective, f"must be one of {[o.value for o in Objective]}")
     if not isinstance(problem.method, Method):

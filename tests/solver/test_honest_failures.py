@@ -291,3 +291,62 @@ def test_orientation_among_countless_equivalent_attitudes_answers(method: Method
     if result.plan is not None:
         turns = (result.plan.theta0_final - goal.theta0) / (2.0 * math.pi)
         assert turns == pytest.approx(round(turns), abs=1e-6)
+
+
+# fuzzing (qa): the Python API's wrong types and extreme numbers are InputErrors naming the field, not
+# AttributeError, TypeError, OverflowError, nor a plan with infinite samples
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"limits": {"torque": (1.0, 1.0)}}, "limits"),
+        ({"goal_attitude": (0.0, 1.0)}, "goal_attitude"),
+        ({"settings": {"max_iter": 1}}, "settings"),
+        ({"duration": 1e-300}, "duration"),  # OverflowError (1/T² of the torques)
+        ({"duration": 5e-324}, "duration"),  # ok, with infinite samples
+        ({"duration": 1e200}, "duration"),  # OverflowError (T²)
+        ({"goal_attitude": solver.AttitudeWindow(-math.inf, math.inf), "duration": 1e10}, "duration"),
+    ],
+)
+def test_wrong_types_and_extreme_durations_are_input_errors(kwargs: dict[str, object], field: str) -> None:
+    with pytest.raises(InputError) as err:
+        solver.plan(*CASES["A"], samples=5, **kwargs)  # type: ignore[arg-type]
+    assert err.value.field == field
+
+
+def test_the_duration_range_ends_plan() -> None:
+    for duration in (solver.DURATION_RANGE[0], solver.DURATION_RANGE[1]):
+        result = solver.plan(*CASES["A"], duration=duration, samples=5)
+        assert result.status is PlanStatus.OK and result.plan is not None, result.message
+        assert all(math.isfinite(v) for v in (*result.plan.peak_torque, *result.plan.peak_joint_rate))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"), [({"settings": {}}, "settings"), ({"limits": "none"}, "limits")]
+)
+def test_feasibility_checks_its_argument_types(kwargs: dict[str, object], field: str) -> None:
+    with pytest.raises(InputError) as err:
+        solver.feasibility(TABLE1, *CASES["A"], **kwargs)  # type: ignore[arg-type]
+    assert err.value.field == field
+
+
+@pytest.mark.parametrize(
+    ("lo", "hi", "field"),
+    [(math.inf, math.inf, "goal.theta0_window.lo"), (-math.inf, -math.inf, "goal.theta0_window.hi")],
+)
+def test_a_window_at_infinity_is_refused(lo: float, hi: float, field: str) -> None:
+    """[inf, inf] holds no attitude; it was planned (θ0_fin = 36°, outside it) and reported multi_step."""
+    with pytest.raises(InputError) as err:
+        solver.AttitudeWindow(lo, hi)
+    assert err.value.field == field
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [("tol", "1"), ("margin", "x"), ("max_cpu_time", None), ("max_iter", True), ("grid", True)],
+)
+def test_solver_settings_of_the_wrong_type_are_input_errors(name: str, value: object) -> None:
+    with pytest.raises(InputError) as err:
+        SolverSettings(**{name: value})  # type: ignore[arg-type]
+    assert err.value.field == f"settings.{name}"
