@@ -40,17 +40,6 @@ FloatArray = npt.NDArray[np.float64]
 #: parabola through its three nearest samples, see :func:`peak_of`).
 PEAK_GRID = 1001
 
-#: Fractions of a step's duration, from either end, at which peaks are also sampled: a smooth step that
-#: leaves or enters an elbow near (not at) 0 or π has a spike of torque and q̇2 about |q2|^(2/3) of its
-#: duration from that end (1e-4 for q2 = 1e-5 rad), narrower than the spacing of :data:`PEAK_GRID`.
-END_FRACTIONS = np.geomspace(1e-9, 4.0 / (PEAK_GRID - 1), 121)
-
-#: |sin q2| at a step's end below which :func:`_end_spikes` looks for a spike next to it (q2 = 0.1 rad:
-#: 2e-2 of the duration from the end, 20 spacings of the uniform grid).
-_NEAR_SINGULAR_SIN = 0.1
-_SAME_PEAK = 1.0 + 1e-9  # an extra sample within this factor of the grid's peak is that peak (rounding)
-_PEAK_FIELDS = ("tau1", "tau2", "d_q1", "d_q2")
-
 
 class SegmentKind(Enum):
     """The kind of a step."""
@@ -318,44 +307,15 @@ class Trajectory:
 
     def peaks(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """(peak |τ1|, |τ2|) [N m] and (peak |q̇1|, |q̇2|) [rad/s] on a dense grid of each segment."""
+        from solver.spikes import PEAK_FIELDS, near_singular_peaks  # it imports this module
+
         tau, rate = [0.0, 0.0], [0.0, 0.0]
         for seg in self.segments:
             m = seg.evaluate(np.linspace(0.0, seg.duration, PEAK_GRID))
-            p = _end_spikes(seg, [peak_of(getattr(m, name)) for name in _PEAK_FIELDS])
-            if hasattr(seg, "break_instants"):  # a collocation step's torques jump between intervals
-                at = seg.evaluate(seg.break_instants())
-                jumps = [float(np.max(np.abs(getattr(at, f)))) for f in _PEAK_FIELDS]
-                p = [jump if jump > v * _SAME_PEAK else v for v, jump in zip(p, jumps, strict=True)]
+            p = near_singular_peaks(seg, m, [peak_of(getattr(m, name)) for name in PEAK_FIELDS])
             tau = [max(tau[0], p[0]), max(tau[1], p[1])]
             rate = [max(rate[0], p[2]), max(rate[1], p[3])]
         return (tau[0], tau[1]), (rate[0], rate[1])
-
-
-def _end_spikes(seg: Segment, peaks: list[float]) -> list[float]:
-    """``peaks`` (|τ1|, |τ2|, |q̇1|, |q̇2| of ``seg`` on its uniform grid) raised to any larger spike
-    next to either end (sampled at :data:`END_FRACTIONS`, the largest sample refined between its
-    neighbours); unchanged when the ends hold nothing larger. Only steps whose q2 follows θ1 and that
-    start or end within asin(0.1) of a straight or folded elbow are scanned: elsewhere the uniform
-    grid resolves every peak."""
-    if (
-        seg.kind in (SegmentKind.ELBOW, SegmentKind.LOCKED_ELBOW)
-        or min(abs(math.sin(seg.q2_start)), abs(math.sin(seg.q2_end))) >= _NEAR_SINGULAR_SIN
-    ):
-        return peaks
-    d, n = seg.duration, END_FRACTIONS.size
-    t = np.concatenate([END_FRACTIONS * d, d - END_FRACTIONS * d])
-    m = seg.evaluate(t)
-    for k, name in enumerate(_PEAK_FIELDS):
-        values = np.abs(getattr(m, name))
-        for side in (slice(0, n), slice(n, 2 * n)):
-            a, ts = values[side], t[side]
-            j = int(np.argmax(a))
-            if not a[j] > peaks[k] * _SAME_PEAK:
-                continue
-            lo, hi = sorted((float(ts[max(j - 1, 0)]), float(ts[min(j + 1, n - 1)])))
-            fine = getattr(seg.evaluate(np.linspace(lo, hi, 65)), name)
-            peaks[k] = max(float(a[j]), peak_of(fine))
-    return peaks
 
 
 def peak_of(samples: FloatArray) -> float:

@@ -350,3 +350,24 @@ def test_solver_settings_of_the_wrong_type_are_input_errors(name: str, value: ob
     with pytest.raises(InputError) as err:
         SolverSettings(**{name: value})  # type: ignore[arg-type]
     assert err.value.field == f"settings.{name}"
+
+
+@pytest.mark.parametrize("edge", ["lo", "hi"])
+def test_a_spike_where_the_elbow_passes_near_straight_is_in_the_peaks(edge: str) -> None:
+    """fixed_b4 1e-6 inside an end of example A's b4 interval: |x| comes within 1e-6 of 1 inside the step
+    (allowed: the certificate holds), and the torques spike there; the grid of 1001 instants reported
+    1/41 (lo) and 1/5.5 (hi) of the peaks, so a torque limit of the reported peak passed."""
+    start, goal = CASES["A"]
+    interval = solver.feasibility(TABLE1, start, goal).single_step.b4_range
+    assert interval is not None
+    b4 = interval.lo + 1e-6 * abs(interval.lo) if edge == "lo" else interval.hi - 1e-6 * abs(interval.hi)
+    result = solver.plan(start, goal, objective=Objective.FIXED_B4, b4=b4, samples=5)
+    assert result.plan is not None and result.plan.certificate.margin < 1e-5, result.message
+    dense = _dense_peaks(result.plan)
+    for got, want in zip(result.plan.peak_torque, dense[:2], strict=True):
+        assert got == pytest.approx(want, rel=1e-5)
+    half = Limits(torque=(0.5 * dense[0], 0.5 * dense[1]))
+    limited = solver.plan(
+        start, goal, objective=Objective.FIXED_B4, b4=b4, method=Method.SINGLE_STEP, limits=half, samples=5
+    )
+    assert limited.status is PlanStatus.LIMITS_INFEASIBLE
