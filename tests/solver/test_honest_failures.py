@@ -118,7 +118,7 @@ def _rich_refined(deadline: float | None) -> solver.PlanResult:
 def test_a_small_deadline_answers_solver_timeout_promptly() -> None:
     assert _rich_refined(None).success  # builds (and caches) every solver the request needs
     builds = solver_builds()
-    budget = 0.02
+    budget = 0.002  # the whole request takes about 20 ms warm (2026-12-24): far more than this
     began = time.monotonic()
     result = _rich_refined(began + budget)
     elapsed = time.monotonic() - began
