@@ -323,11 +323,19 @@ def test_the_duration_range_ends_plan() -> None:
 
 
 @pytest.mark.parametrize(
-    ("kwargs", "field"), [({"settings": {}}, "settings"), ({"limits": "none"}, "limits")]
+    ("kwargs", "field"),
+    [
+        ({"settings": {}}, "settings"),  # silently the defaults
+        ({"limits": "none"}, "limits"),  # AttributeError
+        ({"system": "table1"}, "system"),  # AttributeError
+        ({"allow_cycles": "no"}, "allow_cycles"),  # taken as true
+        ({"attitude": "orientation"}, "attitude"),  # taken as angle
+    ],
 )
 def test_feasibility_checks_its_argument_types(kwargs: dict[str, object], field: str) -> None:
+    args = {"system": TABLE1, "start": CASES["A"][0], "goal": CASES["A"][1], **kwargs}
     with pytest.raises(InputError) as err:
-        solver.feasibility(TABLE1, *CASES["A"], **kwargs)  # type: ignore[arg-type]
+        solver.feasibility(**args)  # type: ignore[arg-type]
     assert err.value.field == field
 
 
