@@ -9,6 +9,7 @@ one number, a list of numbers, or ``{"lo": .., "hi": .., "n": ..}`` (n evenly sp
 from __future__ import annotations
 
 import json
+import math
 from typing import Annotated, Any, Literal
 
 import numpy as np
@@ -68,6 +69,8 @@ class Range(ApiModel):
     def _ordered(self) -> Range:
         if self.lo > self.hi:
             raise ValueError(f"needs lo <= hi (lo = {self.lo:g}, hi = {self.hi:g})")
+        if not math.isfinite(self.hi - self.lo):  # the spacing of the values would be NaN
+            raise ValueError(f"hi − lo must be a finite number (lo = {self.lo:g}, hi = {self.hi:g})")
         return self
 
 

@@ -62,6 +62,10 @@ def test_lists_windows_and_free_attitudes() -> None:
         ({"attitude": {"kind": "delta", "delta_theta0_deg": []}}, ["attitude.delta_theta0_deg", "at least"]),
         ({"compute": {"kind": "plan", "objective": "min_time"}}, ["compute", "limits.torque_nm"]),
         ({"chunk_size": 0}, ["chunk_size", "greater than or equal to 1"]),
+        (  # qa fuzzing: hi − lo overflowed, and the cases' attitudes were NaN (solver errors per case)
+            {"attitude": {"kind": "delta", "delta_theta0_deg": {"lo": -1e308, "hi": 1e308, "n": 2}}},
+            ["attitude.delta_theta0_deg", "hi − lo must be a finite number"],
+        ),
     ],
 )
 def test_invalid_fields_are_named(change: dict[str, Any], names: list[str]) -> None:
