@@ -307,12 +307,14 @@ class Trajectory:
 
     def peaks(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """(peak |τ1|, |τ2|) [N m] and (peak |q̇1|, |q̇2|) [rad/s] on a dense grid of each segment."""
-        tau = [0.0, 0.0]
-        rate = [0.0, 0.0]
+        from solver.spikes import PEAK_FIELDS, near_singular_peaks  # it imports this module
+
+        tau, rate = [0.0, 0.0], [0.0, 0.0]
         for seg in self.segments:
             m = seg.evaluate(np.linspace(0.0, seg.duration, PEAK_GRID))
-            tau = [max(tau[0], peak_of(m.tau1)), max(tau[1], peak_of(m.tau2))]
-            rate = [max(rate[0], peak_of(m.d_q1)), max(rate[1], peak_of(m.d_q2))]
+            p = near_singular_peaks(seg, m, [peak_of(getattr(m, name)) for name in PEAK_FIELDS])
+            tau = [max(tau[0], p[0]), max(tau[1], p[1])]
+            rate = [max(rate[0], p[2]), max(rate[1], p[3])]
         return (tau[0], tau[1]), (rate[0], rate[1])
 
 
