@@ -188,6 +188,7 @@ class PlanningProblem:
     def _polynomial(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
         """The polynomial plan: one smooth step if one exists (unless three steps are asked for),
         else the three-step manoeuvre."""
+        single: PlanResult | None = None
         if self.method is not Method.THREE_STEP:
             single = self._single_step(start, goal, bounds)
             if single.success or self.method is Method.SINGLE_STEP:
@@ -196,10 +197,15 @@ class PlanningProblem:
                 return single
             if expired(self.settings.deadline):
                 return _timeout(bounds)
-        three = plan_three_step_optimised(
-            self.system, start, goal, bounds, samples=self.samples, **self._common()
+        common = self._common()
+        three = self._check_limits(
+            plan_three_step_optimised(self.system, start, goal, bounds, samples=self.samples, **common)
         )
-        return self._check_limits(three)
+        if single is not None and self.objective is Objective.FIXED_B4 and three.success:
+            # the three steps choose their own b4: say that the given one was not flown, and why
+            note = f"; the single step with b4 = {self.b4:g} was not planned ({single.message})"
+            three = replace(three, message=three.message + note)
+        return three
 
     def _prefilter(
         self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds

@@ -269,3 +269,23 @@ def test_fixed_attitude_plans_start_from_the_exact_interval(monkeypatch: pytest.
     assert result.plan.b4 == pytest.approx(reference.plan.b4, rel=1e-5)
     peak, ref_peak = max(result.plan.peak_torque), max(reference.plan.peak_torque)
     assert ref_peak * (1.0 - 1e-5) <= peak <= ref_peak * (1.0 + 1e-9)
+
+
+def test_a_fixed_b4_that_no_single_step_takes_says_why_three_steps_were_planned() -> None:
+    """fixed_b4 under method auto: b4 = 1e9 breaks |x(w)| <= 1 on example A (x reaches about ±2.8e7), so
+    the planner falls back to the three-step manoeuvre, whose steps choose their own b4. The answer says
+    so: the given b4 and the single step's own refusal are in its message (it once read as if the given
+    b4 had been flown)."""
+    start, goal = CASES["A"]
+    single = solver.plan(start, goal, objective=Objective.FIXED_B4, b4=1e9, method=Method.SINGLE_STEP)
+    assert single.status is PlanStatus.RESTRICTION_VIOLATED
+    result = solver.plan(start, goal, objective=Objective.FIXED_B4, b4=1e9)
+    assert result.success and result.plan is not None
+    assert result.plan.method is Method.THREE_STEP and result.plan.b4 is None
+    assert "b4 = 1e+09 was not planned" in result.message
+    assert single.message in result.message
+    _momentum_and_goal_checks(result, TABLE1, goal.theta0)
+    # a b4 that one step takes is flown as given, with no such note
+    given = solver.plan(start, goal, objective=Objective.FIXED_B4, b4=-15.0)
+    assert given.plan is not None and given.plan.method is Method.SINGLE_STEP and given.plan.b4 == -15.0
+    assert "not planned" not in given.message
