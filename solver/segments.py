@@ -319,17 +319,20 @@ class Trajectory:
 
 
 def peak_of(samples: FloatArray) -> float:
-    """max |f| of a smooth f sampled on a uniform grid, refined by the parabola through the largest
-    sample and its neighbours (error O(h⁴) instead of O(h²)); the largest sample at an end is taken as is.
-    """
+    """max |f| of a smooth f sampled on a uniform grid: the largest sample, or the top of the parabola
+    through an interior local maximum and its neighbours where higher (error O(h⁴) instead of O(h²)).
+    Every local maximum is refined, not only the largest sample's: optima equalise their peaks, and the
+    lobe with the largest sample need not have the highest top."""
     a = np.abs(np.asarray(samples, dtype=float))
-    i = int(np.argmax(a))
-    top = float(a[i])
-    if 0 < i < a.size - 1:
-        y0, y2 = float(a[i - 1]), float(a[i + 1])
-        curvature = y0 - 2.0 * top + y2
-        if curvature < 0.0:
-            top = max(top, top - (y0 - y2) ** 2 / (8.0 * curvature))
+    top = float(np.max(a))
+    if a.size < 3:
+        return top
+    y0, y1, y2 = a[:-2], a[1:-1], a[2:]
+    curvature = y0 - 2.0 * y1 + y2
+    lobe = (y1 >= y0) & (y1 >= y2) & (curvature < 0.0)
+    if np.any(lobe):
+        d, c = (y0 - y2)[lobe], curvature[lobe]
+        top = max(top, float(np.max(y1[lobe] - d * d / (8.0 * c))))
     return top
 
 

@@ -90,3 +90,32 @@ def test_family_optimum_measures_its_own_peak(name: str) -> None:
     dense = max(float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2))))
     assert dense == pytest.approx(max(result.plan.peak_torque), rel=1e-6)  # the core's 1001 instants
     assert abs(dense - result.solver.objective) <= 5e-4 * dense
+
+
+def test_min_time_keeps_its_torque_limit_at_every_equal_peak() -> None:
+    """Table 1, the (6, 2) family, min_time with a free attitude: four peaks of |τ1| equal to 4e-6;
+    the plan's peak was the refined top of the lobe with the largest sample (t/T = 0.14), and the lobe
+    at t/T = 0.876, higher between its samples, broke the torque limit by 3.6e-6 relative."""
+    start = solver.JointConfig(1.4491055726724698, 1.047226480226696, -0.5915178853571184)
+    goal = solver.JointConfig(1.5356520562336478, -2.852013492112556, -5.5891178977776015)
+    limits = solver.Limits(
+        torque=(0.2188614674263305, 0.266944155926444), joint_rate=(0.25479238097383544, 0.8203353014534115)
+    )
+    result = solver.plan(
+        start,
+        goal,
+        duration=5.0,
+        objective=Objective.MIN_TIME,
+        limits=limits,
+        goal_attitude=solver.AttitudeWindow.free(),
+        u_degree=6,
+        w_extra=2,
+    )
+    assert result.status is PlanStatus.OK and result.plan is not None
+    plan = result.plan
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 200_001))
+    dense = (float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2))))
+    assert limits.torque is not None
+    for j in range(2):  # within the parabola's O(h⁴) on 1001 instants: 7e-8 here
+        assert dense[j] <= limits.torque[j] * (1.0 + 1e-6)
+        assert plan.peak_torque[j] >= dense[j] * (1.0 - 1e-6)

@@ -22,6 +22,21 @@ def test_parabolic_peak_is_much_closer_than_the_largest_sample(phase: float) -> 
     assert peak_of(f) >= float(np.max(np.abs(f)))
 
 
+def test_the_peak_is_the_highest_refined_lobe_not_the_lobe_of_the_largest_sample() -> None:
+    """Two lobes of nearly equal height (as min_time and min_peak_torque make them): the lobe whose
+    sample is largest is not the one whose true top is highest."""
+    t = np.linspace(0.0, 1.0, 1001)
+
+    def f(tt: np.ndarray) -> np.ndarray:
+        # a lobe at 0.2 sampled on its top, a 1e-6 higher lobe at 0.7005 sampled half a step off
+        return np.exp(-(((tt - 0.2) / 0.05) ** 2)) + (1.0 + 1e-6) * np.exp(-(((tt - 0.7005) / 0.05) ** 2))
+
+    truth = float(np.max(np.abs(f(np.linspace(0.0, 1.0, 2_000_001)))))
+    assert int(np.argmax(f(t))) == 200  # the largest sample is the lower lobe's
+    assert abs(peak_of(f(t)) - truth) < 1e-7
+    assert abs(peak_of(-f(t)) - truth) < 1e-7
+
+
 def test_peak_at_an_end_is_the_sample() -> None:
     t = np.linspace(0.0, 1.0, 11)
     assert peak_of(t**2) == 1.0
