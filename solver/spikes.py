@@ -31,13 +31,22 @@ NEAR_SINGULAR_SIN = 0.1
 SAME_PEAK = 1.0 + 1e-9
 #: The samples whose peaks :meth:`~solver.segments.Trajectory.peaks` reports, in its order.
 PEAK_FIELDS = ("tau1", "tau2", "d_q1", "d_q2")
+#: A local maximum of the uniform grid within this fraction of the peak is resampled between its
+#: neighbours at :data:`LOBE_SAMPLES` instants: the parabola through three samples misses the top of a
+#: narrow or lopsided lobe by up to 2e-6 relative (a min_time (5, 1) plan broke its torque limit so).
+LOBE_WINDOW = 1e-4
+LOBE_SAMPLES = 33
+#: At most this many lobes per field are resampled (the highest).
+LOBE_COUNT = 8
 
 
 def near_singular_peaks(seg: Segment, grid: Motion, peaks: list[float]) -> list[float]:
     """``peaks`` (|τ1|, |τ2|, |q̇1|, |q̇2| of ``seg`` on its uniform ``grid``) raised to any larger spike
     next to an end or to the interior instant nearest q2 = 0 or π, when |sin q2| there is below
     :data:`NEAR_SINGULAR_SIN`; and to the one-sided limits of a collocation step's torques at its
-    intervals' boundaries. Steps whose q2 does not follow θ1 (elbow, locked elbow) have no such spike."""
+    intervals' boundaries. Steps whose q2 does not follow θ1 (elbow, locked elbow) have no such spike.
+    First, the grid's highest lobes are resampled finely (:func:`_lobe_tops`)."""
+    peaks = _lobe_tops(seg, grid, peaks)
     if hasattr(seg, "break_instants"):  # a collocation step's torques jump between intervals
         at = seg.evaluate(seg.break_instants())
         jumps = [float(np.max(np.abs(getattr(at, f)))) for f in PEAK_FIELDS]
@@ -83,4 +92,34 @@ def _scan(seg: Segment, t: np.ndarray, peaks: list[float]) -> list[float]:
         lo, hi = sorted((float(t[max(j - 1, 0)]), float(t[min(j + 1, n - 1)])))
         fine = getattr(seg.evaluate(np.linspace(lo, hi, 65)), name)
         out[k] = max(float(a[j]), peak_of(fine))
+    return out
+
+
+def _lobe_tops(seg: Segment, grid: Motion, peaks: list[float]) -> list[float]:
+    """``peaks`` raised to the tops of the grid's highest lobes: each interior local maximum whose
+    parabola's top is within :data:`LOBE_WINDOW` of its field's peak is resampled between its neighbours
+    (one evaluation for all)."""
+    t = np.asarray(grid.t, dtype=float)
+    if t.size < 3:
+        return peaks
+    windows: list[np.ndarray] = []
+    owners: list[int] = []
+    for k, name in enumerate(PEAK_FIELDS):
+        a = np.abs(getattr(grid, name))
+        y0, y1, y2 = a[:-2], a[1:-1], a[2:]
+        j = np.flatnonzero((y1 >= y0) & (y1 >= y2) & (y0 - 2.0 * y1 + y2 < 0.0))
+        c, d = y0[j] - 2.0 * y1[j] + y2[j], y0[j] - y2[j]
+        vertex = y1[j] - d * d / (8.0 * c)  # the parabola's top, as peak_of has it
+        keep = vertex >= peaks[k] * (1.0 - LOBE_WINDOW)
+        j, vertex = j[keep], vertex[keep]
+        for i in j[np.argsort(vertex)[::-1][:LOBE_COUNT]] + 1:
+            windows.append(np.linspace(t[i - 1], t[i + 1], LOBE_SAMPLES))
+            owners.append(k)
+    if not windows:
+        return peaks
+    m = seg.evaluate(np.concatenate(windows))
+    out = list(peaks)
+    for w, k in enumerate(owners):
+        fine = getattr(m, PEAK_FIELDS[k])[w * LOBE_SAMPLES : (w + 1) * LOBE_SAMPLES]
+        out[k] = max(out[k], peak_of(fine))
     return out

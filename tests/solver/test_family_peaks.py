@@ -119,3 +119,37 @@ def test_min_time_keeps_its_torque_limit_at_every_equal_peak() -> None:
     for j in range(2):  # within the parabola's O(h⁴) on 1001 instants: 7e-8 here
         assert dense[j] <= limits.torque[j] * (1.0 + 1e-6)
         assert plan.peak_torque[j] >= dense[j] * (1.0 - 1e-6)
+
+
+def test_min_time_keeps_its_torque_limit_at_a_lopsided_peak() -> None:
+    """A random system, the (5, 1) family, min_time: the |τ2| lobe is lopsided, and the parabola through
+    the three largest of 1001 samples put its top 1.8e-6 relative below the true one, so the plan broke
+    its torque limit by that much."""
+    bodies = (
+        solver.Body(239.45785123116036, 10.888972170690227, 1.9251005140101445, 0.0),
+        solver.Body(10.624460783371228, 15.537572183478696, 0.6347643167951886, 0.8663283441579471),
+        solver.Body(78.2109536028783, 7.657865571794416, 0.6163554693561147, 0.06590173571180495),
+    )
+    start = solver.JointConfig(1.3947319368909818, -3.0923549417057403, -1.355043733771556)
+    goal = solver.JointConfig(-20.15599887957445, 2.8538172088135454, 4.613319494654179)
+    limits = solver.Limits(torque=(0.4057537687771536, 0.1464562647363647))
+    result = solver.plan(
+        start,
+        goal,
+        system=solver.System(bodies),
+        duration=5.0,
+        objective=Objective.MIN_TIME,
+        limits=limits,
+        u_degree=5,
+        w_extra=1,
+        attitude=solver.Attitude.ORIENTATION,
+        max_sweep=1.4653316975151303,
+    )
+    assert result.status is PlanStatus.OK and result.plan is not None
+    plan = result.plan
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 200_001))
+    dense = (float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2))))
+    assert limits.torque is not None
+    for j in range(2):
+        assert dense[j] <= limits.torque[j] * (1.0 + 1e-9)
+        assert plan.peak_torque[j] >= dense[j] * (1.0 - 1e-9)

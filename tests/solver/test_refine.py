@@ -299,3 +299,27 @@ def test_peaks_include_the_torque_jumps_between_intervals() -> None:
     m = seg.evaluate(t)
     for got, samples in zip(result.plan.peak_torque, (m.tau1, m.tau2), strict=True):
         assert got == pytest.approx(float(np.max(np.abs(samples))), rel=1e-6)
+
+
+def test_a_refined_plans_peak_rate_is_the_top_of_its_narrow_lobe() -> None:
+    """Table 1, the (6, 0) family refined into one collocation step (70 intervals of degree 5): the
+    |q̇2| lobe at t/T = 0.095 spans a few of the 1001 peak instants, and the parabola through the three
+    largest put its top 3.4e-6 relative below the motion's."""
+    start = JointConfig(1.6459805043832132, -1.4480097860679753, 1.3445875366398095)
+    goal = JointConfig(3.8866609258784077, -1.3571157940330205, 0.08878773118742322)
+    result = solver.plan(
+        start,
+        goal,
+        duration=10.0,
+        objective=solver.Objective.MIN_TORQUE_SQUARED,
+        u_degree=6,
+        limits=Limits(q1=(-7.415991853209821, -2.1622926427046316)),
+        refine=True,
+    )
+    assert result.status is PlanStatus.OK and result.plan is not None
+    assert result.refinement is not None and result.refinement.converged
+    plan = result.plan
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 200_001))
+    dense = (float(np.max(np.abs(m.d_q1))), float(np.max(np.abs(m.d_q2))))
+    for j in range(2):
+        assert plan.peak_joint_rate[j] >= dense[j] * (1.0 - 1e-9)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import solver
 from solver import SingleStepProblem, resolve_endpoints
 from solver.pencil import QuarticPencil
 from solver.segments import QuarticSegment, peak_of
@@ -35,6 +36,27 @@ def test_the_peak_is_the_highest_refined_lobe_not_the_lobe_of_the_largest_sample
     assert int(np.argmax(f(t))) == 200  # the largest sample is the lower lobe's
     assert abs(peak_of(f(t)) - truth) < 1e-7
     assert abs(peak_of(-f(t)) - truth) < 1e-7
+
+
+def test_a_min_time_steps_peak_is_the_top_of_its_narrow_lobe() -> None:
+    """Table 1, the quartic step, min_time in a window: the |τ2| lobe at t/T = 0.4895 is narrow (1.9e-4
+    of its height lost at the nearest of 1001 samples), and its parabola put the top 1.5e-6 low."""
+    start = solver.JointConfig(-2.164050916016846, 2.043735590960308, 4.525990763126187)
+    goal = solver.JointConfig(-0.39862119921798556, -2.089086413987597, -0.7439813282555563)
+    result = solver.plan(
+        start,
+        goal,
+        duration=5.0,
+        objective=solver.Objective.MIN_TIME,
+        limits=solver.Limits(torque=(0.758562398105557, 3.919070608885392)),
+        goal_attitude=solver.AttitudeWindow(-0.7122551909348308, -0.367707025164956),
+    )
+    assert result.success and result.plan is not None
+    plan = result.plan
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 200_001))
+    dense = (float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2))))
+    for j in range(2):
+        assert plan.peak_torque[j] >= dense[j] * (1.0 - 1e-9)
 
 
 def test_peak_at_an_end_is_the_sample() -> None:
