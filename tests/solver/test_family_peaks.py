@@ -111,14 +111,20 @@ def test_min_time_keeps_its_torque_limit_at_every_equal_peak() -> None:
         u_degree=6,
         w_extra=2,
     )
+    _assert_keeps_torque_limits(result, limits, 1e-6)  # the parabola's O(h⁴) on 1001 instants: 7e-8 here
+
+
+def _assert_keeps_torque_limits(result: solver.PlanResult, limits: solver.Limits, rel: float) -> None:
+    """``result`` is an OK plan whose |τj| on 200001 instants keep ``limits`` and do not exceed its
+    reported peaks, both within ``rel``."""
     assert result.status is PlanStatus.OK and result.plan is not None
     plan = result.plan
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 200_001))
     dense = (float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2))))
     assert limits.torque is not None
-    for j in range(2):  # within the parabola's O(h⁴) on 1001 instants: 7e-8 here
-        assert dense[j] <= limits.torque[j] * (1.0 + 1e-6)
-        assert plan.peak_torque[j] >= dense[j] * (1.0 - 1e-6)
+    for j in range(2):
+        assert dense[j] <= limits.torque[j] * (1.0 + rel)
+        assert plan.peak_torque[j] >= dense[j] * (1.0 - rel)
 
 
 def test_min_time_keeps_its_torque_limit_at_a_lopsided_peak() -> None:
@@ -145,11 +151,4 @@ def test_min_time_keeps_its_torque_limit_at_a_lopsided_peak() -> None:
         attitude=solver.Attitude.ORIENTATION,
         max_sweep=1.4653316975151303,
     )
-    assert result.status is PlanStatus.OK and result.plan is not None
-    plan = result.plan
-    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 200_001))
-    dense = (float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2))))
-    assert limits.torque is not None
-    for j in range(2):
-        assert dense[j] <= limits.torque[j] * (1.0 + 1e-9)
-        assert plan.peak_torque[j] >= dense[j] * (1.0 - 1e-9)
+    _assert_keeps_torque_limits(result, limits, 1e-9)
