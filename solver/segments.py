@@ -30,6 +30,7 @@ __all__ = [
     "Segment",
     "SegmentKind",
     "Trajectory",
+    "lobe_tops",
     "peak_of",
     "q1_extent",
 ]
@@ -312,7 +313,10 @@ class Trajectory:
         tau, rate = [0.0, 0.0], [0.0, 0.0]
         for seg in self.segments:
             m = seg.evaluate(np.linspace(0.0, seg.duration, PEAK_GRID))
-            p = near_singular_peaks(seg, m, [peak_of(getattr(m, name)) for name in PEAK_FIELDS])
+            samples = [np.abs(getattr(m, name)) for name in PEAK_FIELDS]
+            lobes = [lobe_tops(a) for a in samples]  # the grid's parabola tops, found once
+            grid_peaks = [_peak(a, lobe[1]) for a, lobe in zip(samples, lobes, strict=True)]
+            p = near_singular_peaks(seg, m, grid_peaks, lobes)
             tau = [max(tau[0], p[0]), max(tau[1], p[1])]
             rate = [max(rate[0], p[2]), max(rate[1], p[3])]
         return (tau[0], tau[1]), (rate[0], rate[1])
@@ -324,9 +328,25 @@ def peak_of(samples: FloatArray) -> float:
     Every local maximum is refined, not only the largest sample's: optima equalise their peaks, and the
     lobe with the largest sample need not have the highest top."""
     a = np.abs(np.asarray(samples, dtype=float))
-    top = float(np.max(a))
+    return _peak(a, lobe_tops(a)[1])
+
+
+def lobe_tops(a: FloatArray) -> tuple[npt.NDArray[np.intp], FloatArray]:
+    """The interior local maxima of the samples ``a`` (at least their neighbours, strictly concave
+    there): their indices, and the tops of the parabolas through each and its two neighbours."""
     if a.size < 3:
-        return top
+        return np.zeros(0, dtype=np.intp), np.zeros(0)
+    y0, y1, y2 = a[:-2], a[1:-1], a[2:]
+    curvature = y0 - 2.0 * y1 + y2
+    j = np.flatnonzero((y1 >= y0) & (y1 >= y2) & (curvature < 0.0))
+    d = (y0 - y2)[j]
+    return j + 1, y1[j] - d * d / (8.0 * curvature[j])
+
+
+def _peak(a: FloatArray, tops: FloatArray) -> float:
+    """The largest of the samples ``a`` and of their lobes' parabola ``tops``."""
+    top = float(np.max(a)) if a.size else 0.0
+    return max(top, float(np.max(tops))) if tops.size else top
     y0, y1, y2 = a[:-2], a[1:-1], a[2:]
     curvature = y0 - 2.0 * y1 + y2
     lobe = (y1 >= y0) & (y1 >= y2) & (curvature < 0.0)

@@ -12,14 +12,18 @@ q2 = 0, π keep their peaks to the last bit.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
+import numpy.typing as npt
 from scipy.optimize import minimize_scalar
 
 from solver.motion import Motion
 from solver.segments import PEAK_GRID, Segment, SegmentKind, peak_of
 
 __all__ = ["OFFSETS", "PEAK_FIELDS", "near_singular_peaks"]
+
+FloatArray = npt.NDArray[np.float64]
 
 #: Offsets, as fractions of a step's duration, from a near-singular instant at which peaks are sampled
 #: (on both sides): from below any spike's width to four spacings of the uniform grid.
@@ -40,13 +44,16 @@ LOBE_SAMPLES = 33
 LOBE_COUNT = 8
 
 
-def near_singular_peaks(seg: Segment, grid: Motion, peaks: list[float]) -> list[float]:
+def near_singular_peaks(
+    seg: Segment, grid: Motion, peaks: list[float], lobes: Sequence[tuple[npt.NDArray[np.intp], FloatArray]]
+) -> list[float]:
     """``peaks`` (|τ1|, |τ2|, |q̇1|, |q̇2| of ``seg`` on its uniform ``grid``) raised to any larger spike
     next to an end or to the interior instant nearest q2 = 0 or π, when |sin q2| there is below
     :data:`NEAR_SINGULAR_SIN`; and to the one-sided limits of a collocation step's torques at its
     intervals' boundaries. Steps whose q2 does not follow θ1 (elbow, locked elbow) have no such spike.
-    First, the grid's highest lobes are resampled finely (:func:`_lobe_tops`)."""
-    peaks = _lobe_tops(seg, grid, peaks)
+    First, the grid's highest lobes are resampled finely (:func:`_lobe_tops`; ``lobes``: each field's
+    :func:`~solver.segments.lobe_tops` on the grid)."""
+    peaks = _lobe_tops(seg, grid, peaks, lobes)
     if hasattr(seg, "break_instants"):  # a collocation step's torques jump between intervals
         at = seg.evaluate(seg.break_instants())
         jumps = [float(np.max(np.abs(getattr(at, f)))) for f in PEAK_FIELDS]
@@ -95,24 +102,19 @@ def _scan(seg: Segment, t: np.ndarray, peaks: list[float]) -> list[float]:
     return out
 
 
-def _lobe_tops(seg: Segment, grid: Motion, peaks: list[float]) -> list[float]:
+def _lobe_tops(
+    seg: Segment, grid: Motion, peaks: list[float], lobes: Sequence[tuple[npt.NDArray[np.intp], FloatArray]]
+) -> list[float]:
     """``peaks`` raised to the tops of the grid's highest lobes: each interior local maximum whose
     parabola's top is within :data:`LOBE_WINDOW` of its field's peak is resampled between its neighbours
     (one evaluation for all)."""
     t = np.asarray(grid.t, dtype=float)
-    if t.size < 3:
-        return peaks
     windows: list[np.ndarray] = []
     owners: list[int] = []
-    for k, name in enumerate(PEAK_FIELDS):
-        a = np.abs(getattr(grid, name))
-        y0, y1, y2 = a[:-2], a[1:-1], a[2:]
-        j = np.flatnonzero((y1 >= y0) & (y1 >= y2) & (y0 - 2.0 * y1 + y2 < 0.0))
-        c, d = y0[j] - 2.0 * y1[j] + y2[j], y0[j] - y2[j]
-        vertex = y1[j] - d * d / (8.0 * c)  # the parabola's top, as peak_of has it
+    for k, (idx, vertex) in enumerate(lobes):
         keep = vertex >= peaks[k] * (1.0 - LOBE_WINDOW)
-        j, vertex = j[keep], vertex[keep]
-        for i in j[np.argsort(vertex)[::-1][:LOBE_COUNT]] + 1:
+        i_kept, v_kept = idx[keep], vertex[keep]
+        for i in i_kept[np.argsort(v_kept)[::-1][:LOBE_COUNT]]:
             windows.append(np.linspace(t[i - 1], t[i + 1], LOBE_SAMPLES))
             owners.append(k)
     if not windows:
