@@ -24,7 +24,6 @@ from solver.cycle_bounds import (
     orientation_targets,
     window_target,
 )
-from solver.errors import InputError
 from solver.joint_limits import x_band
 from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
@@ -274,13 +273,7 @@ def feasibility(
     """
     settings = settings if settings is not None else SolverSettings()
     limits = limits if limits is not None else Limits()
-    check_types(limits, goal_attitude, settings)
-    if not isinstance(system, System):
-        raise InputError("system", system, "must be a System")
-    if not isinstance(allow_cycles, bool):
-        raise InputError("allow_cycles", allow_cycles, "must be true or false")
-    if not isinstance(attitude, Attitude):
-        raise InputError("attitude", attitude, f"must be one of {[a.value for a in Attitude]}")
+    check_types(system, limits, goal_attitude, settings, allow_cycles, attitude)
     s, g = resolve_endpoints(system, start, goal)
     fixed = goal_attitude is None and attitude is Attitude.ANGLE
     check_ranges(system, limits, s, g, goal_theta0=fixed)

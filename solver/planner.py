@@ -89,10 +89,6 @@ class PlanningProblem:
         (:func:`solver.validation.check_request`)."""
         check_request(self)
         check_max_sweep(self.max_sweep)
-        if not isinstance(self.allow_cycles, bool):
-            raise InputError("allow_cycles", self.allow_cycles, "must be true or false")
-        if not isinstance(self.attitude, Attitude):
-            raise InputError("attitude", self.attitude, f"must be one of {[a.value for a in Attitude]}")
         if self.attitude is Attitude.ORIENTATION and self.goal_attitude is not None:
             raise InputError("attitude", self.attitude.value, "orientation needs the goal's θ0, not a window")
         if self.method is Method.MULTI_STEP and self.objective is Objective.FIXED_B4:

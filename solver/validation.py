@@ -125,31 +125,46 @@ def check_range(
     return lo, hi
 
 
-def check_types(limits: Any, goal_attitude: Any, settings: Any) -> None:
-    """InputError unless ``limits`` is a Limits, ``goal_attitude`` an AttitudeWindow or None and
-    ``settings`` a SolverSettings (the arguments :func:`solver.plan` and :func:`solver.feasibility` share)."""
+def check_types(
+    system: Any, limits: Any, goal_attitude: Any, settings: Any, allow_cycles: Any, attitude: Any
+) -> None:
+    """InputError unless the arguments :func:`solver.plan` and :func:`solver.feasibility` share have
+    their types: ``system`` a System, ``limits`` a Limits, ``goal_attitude`` an AttitudeWindow or None,
+    ``settings`` a SolverSettings, ``allow_cycles`` a bool and ``attitude`` an Attitude."""
+    from solver.cycle_bounds import Attitude
+    from solver.model import System
     from solver.problem import AttitudeWindow, Limits, SolverSettings
 
+    if not isinstance(system, System):
+        raise InputError("system", system, "must be a System")
     if not isinstance(limits, Limits):
         raise InputError("limits", limits, "must be a Limits")
     if goal_attitude is not None and not isinstance(goal_attitude, AttitudeWindow):
         raise InputError("goal_attitude", goal_attitude, "must be an AttitudeWindow or None")
     if not isinstance(settings, SolverSettings):
         raise InputError("settings", settings, "must be a SolverSettings")
+    if not isinstance(allow_cycles, bool):
+        raise InputError("allow_cycles", allow_cycles, "must be true or false")
+    if not isinstance(attitude, Attitude):
+        raise InputError("attitude", attitude, f"must be one of {[a.value for a in Attitude]}")
 
 
 def check_request(problem: PlanningProblem) -> None:
     """The rules of a planning request, its fields alone and across fields (see
     :class:`~solver.planner.PlanningProblem`); the first broken one raises InputError."""
     from solver.families import FamilyShape
-    from solver.model import System
     from solver.problem import Objective
     from solver.refine import RefineSettings
     from solver.result import Method
 
-    if not isinstance(problem.system, System):
-        raise InputError("system", problem.system, "must be a System")
-    check_types(problem.limits, problem.goal_attitude, problem.settings)
+    check_types(
+        problem.system,
+        problem.limits,
+        problem.goal_attitude,
+        problem.settings,
+        problem.allow_cycles,
+        problem.attitude,
+    )
     if not isinstance(problem.objective, Objective):
         raise InputError("objective", problem.objective, f"must be one of {[o.value for o in Objective]}")
     if not isinstance(problem.method, Method):
