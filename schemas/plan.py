@@ -181,7 +181,9 @@ class PlanRequest(CycleOptions):
     refine: Annotated[bool, Strict()] = Field(
         default=False,
         description="Polish the polynomial plan by direct collocation of the free-floating dynamics "
-        "(objective min_torque_squared only); the certificate is then the momentum residual, not exact.",
+        "(objective min_torque_squared only); the certificate is then the momentum residual, not exact. "
+        "The collocation imposes the limits itself: when the polynomial plan breaks them, it starts from "
+        "the plan without limits.",
     )
 
     @model_validator(mode="after")

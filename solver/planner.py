@@ -47,7 +47,8 @@ class PlanningProblem:
 
     ``refine_settings`` sets the collocation's mesh and certificate tolerances (default: the solver
     settings' iteration and time limits). A refinement that fails leaves the polynomial plan, with
-    ``PlanResult.refinement`` saying why.
+    ``PlanResult.refinement`` saying why. Where the polynomial plan breaks the limits, the refinement
+    (which imposes them) starts from the plan without limits.
 
     ``goal_attitude`` None asks for the goal's θ0 exactly; an :class:`AttitudeWindow` leaves θ0_fin free
     within it (the goal's θ0 is then ignored). ``b4`` is needed by, and only used with,
@@ -122,27 +123,31 @@ class PlanningProblem:
             result = self._check_limits(self._multi_step(start, goal, bounds))
         else:
             result = self._polynomial(start, goal, bounds)
+        if self.refine and result.status is PlanStatus.LIMITS_INFEASIBLE:
+            return self._refined_past_limits(result, start, goal, bounds)
         if not self.refine or not result.success or result.plan is None:
             return result
+        return self._refined(result, start, goal, bounds)
+
+    def _refined(
+        self, result: PlanResult, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
+    ) -> PlanResult:
+        """The collocation refinement of the successful polynomial plan ``result``: the refined plan if
+        it passes the limits, else ``result`` with the refinement's reason."""
+        assert result.plan is not None
+        deadline = self.settings.deadline
         if expired(deadline):
             return _timeout(bounds)
-        refined = refine_trajectory(
-            self.system,
-            start,
-            goal,
-            result.plan.trajectory,
-            duration=self.duration,
-            limits=self.limits,
-            window=self.goal_attitude,
-            settings=self.refine_settings
-            if self.refine_settings is not None
-            else RefineSettings(
-                intervals=refine_intervals(len(result.plan.trajectory.segments)),
-                max_iter=self.settings.max_iter,
-                max_cpu_time=self.settings.max_cpu_time,
-            ),
-            deadline=deadline,
+        default = RefineSettings(
+            intervals=refine_intervals(len(result.plan.trajectory.segments)),
+            max_iter=self.settings.max_iter,
+            max_cpu_time=self.settings.max_cpu_time,
         )
+        refined = refine_trajectory(
+            self.system, start, goal, result.plan.trajectory, duration=self.duration, limits=self.limits,
+            window=self.goal_attitude, deadline=deadline,
+            settings=self.refine_settings if self.refine_settings is not None else default,
+        )  # fmt: skip
         if refined.status is PlanStatus.SOLVER_TIMEOUT and expired(deadline):
             return _timeout(bounds)
         plan = self._check_limits(
@@ -155,6 +160,25 @@ class PlanningProblem:
         # the refinement gave nothing that may be flown: keep the polynomial plan, and say so
         reason = plan.message if refined.success else f"{refined.status.value}: {refined.detail}"
         return replace(result, refinement=Refinement(False, reason, refined.stats))
+
+    def _refined_past_limits(
+        self, refusal: PlanResult, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
+    ) -> PlanResult:
+        """``refine`` where the polynomial plan breaks the limits (``refusal``): the collocation imposes
+        them itself, so it starts from the plan without limits; its plan when that passes the dense
+        limit check, else ``refusal``, saying that the refinement did not meet the limits either."""
+        loose = replace(self, start=start, goal=goal, limits=Limits(), refine=False).solve()
+        if not loose.success or loose.plan is None:
+            return refusal
+        out = self._refined(loose, start, goal, bounds)
+        if out.status is PlanStatus.SOLVER_TIMEOUT:
+            return out
+        if out.refinement is not None and out.refinement.converged:
+            broke = f"the polynomial plan breaks them ({refusal.message})"
+            return replace(out, message=f"{out.message}; refined from the plan without limits: {broke}")
+        reason = out.refinement.reason if out.refinement is not None else out.message
+        note = f"; refine: the collocation from the plan without limits did not meet them either ({reason})"
+        return replace(refusal, message=refusal.message + note, refinement=out.refinement)
 
     def solve_for(self, theta0_final: float, method: Method) -> PlanResult:
         """This request with the goal's θ0 replaced by ``theta0_final`` [rad] and ``method``."""
