@@ -72,3 +72,60 @@ def test_the_optimum_is_not_worse_than_a_dense_scan(gives_up: bool, monkeypatch:
         if trial.plan is not None:
             best = min(best, trial.plan.effort)
     assert plan.effort <= best * (1.0 + 1e-6)
+
+
+def _scan(objective_of: Any, limits: Limits | None = None, n: int = 1001) -> float:
+    """The least ``objective_of(plan)`` over n fixed-b4 plans of the exact interval, 5% inside its ends
+    (the test's own brute force; with ``limits``, among the plans that keep them)."""
+    system = make_system(UNIT)
+    found = feasible_b4s(reference_coefficients(UNIT), START, GOAL, (-1.0, 1.0))
+    lo, hi = float(found[0]), float(found[-1])
+    pad = 0.05 * (hi - lo)
+    best = np.inf
+    for b4 in np.linspace(lo + pad, hi - pad, n):
+        trial = solver.plan(START, GOAL, system=system, objective=Objective.FIXED_B4, b4=float(b4),
+                            method=Method.SINGLE_STEP, samples=2, limits=limits)  # fmt: skip
+        if trial.plan is not None:
+            best = min(best, float(objective_of(trial.plan)))
+    return best
+
+
+def test_the_rescue_keeps_a_torque_limit(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Under a torque limit that the unlimited ∫τ² optimum breaks (halfway between its peak and the
+    least peak of a min_peak_torque plan), the rescue's b4 keeps the limit (dense check here, 20001
+    instants) and its ∫τ² is no more than that of the best b4 of the test's scan that keeps it."""
+    system = make_system(UNIT)
+    least = ok_plan(solver.plan(START, GOAL, system=system, method=Method.SINGLE_STEP))
+    monkeypatch.setattr(Nlp, "solve", _gives_up)
+    free = ok_plan(solver.plan(START, GOAL, system=system, objective=Objective.MIN_TORQUE_SQUARED,
+                               method=Method.SINGLE_STEP))  # fmt: skip
+    top, low = max(free.peak_torque), max(least.peak_torque)
+    assert low < top * (1.0 - 1e-3)  # the limit binds
+    limit = 0.5 * (top + low)
+    limits = Limits(torque=(limit, limit))
+    result = solver.plan(START, GOAL, system=system, objective=Objective.MIN_TORQUE_SQUARED, limits=limits,
+                         method=Method.SINGLE_STEP)  # fmt: skip
+    monkeypatch.undo()
+    plan = ok_plan(result)
+    assert result.solver.name == "bounded_scalar"
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
+    assert max(float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2)))) <= limit * (1.0 + 1e-6)
+    assert plan.effort <= _scan(lambda p: p.effort, limits) * (1.0 + 1e-6)
+    assert plan.effort > free.effort  # the limit costs effort
+
+
+def test_the_rescue_of_min_time_is_the_shortest_step(monkeypatch: pytest.MonkeyPatch) -> None:
+    """min_time (|τ| <= 1 N m): the rescue's duration is no longer than the shortest over the test's scan,
+    each b4's shortest duration from its 10 s plan's peaks by the scaling τ ∝ 1/T² (docs/method.md
+    fact 5): T* = 10 s · √(max_j peak_j / 1 N m)."""
+    system = make_system(UNIT)
+    monkeypatch.setattr(Nlp, "solve", _gives_up)
+    result = solver.plan(START, GOAL, system=system, objective=Objective.MIN_TIME,
+                         limits=Limits(torque=(1.0, 1.0)), method=Method.SINGLE_STEP)  # fmt: skip
+    monkeypatch.undo()
+    plan = ok_plan(result)
+    assert result.solver.name == "bounded_scalar"
+    shortest = _scan(lambda p: p.duration * np.sqrt(max(p.peak_torque)))
+    assert plan.duration <= shortest * (1.0 + 1e-6)
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
+    assert max(float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2)))) <= 1.0 + 1e-6
