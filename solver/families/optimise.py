@@ -34,6 +34,15 @@ FloatArray = npt.NDArray[np.float64]
 MIN_QUADRATURE_NODES = 31
 MIN_PEAK_NODES = 101
 MIN_X_GRID = 21
+#: The peak-locating (coarse) stage of a peak objective imposes |x| <= 1 − margin on a fixed grid of
+#: this many ω only, not at its time nodes' w: those rows are linear in the NLP's variables (no Hessian,
+#: a constant Jacobian), and the refined stage and the exact certificate still judge x. Measured on
+#: bench/plan_latency.py's 22 (8, 4) requests, two interleaved runs: 0.91 of the time per plan (medians
+#: 70 against 77 ms), 37.3 IPOPT iterations against 37.2. The coarse optimum locates the peaks of the
+#: refined stage, so some answers move to neighbouring local optima: of 62 bench requests, min_peak_torque
+#: moved 18 (9 lower by up to 0.21%, 9 higher by at most 2.5e-5; mean −3.9e-5), min_time (|τ| <= 1 N m)
+#: moved 14 (7 shorter by up to 0.074%, 7 longer by up to 0.11%; mean −5e-6).
+COARSE_X_GRID = 41
 
 #: Scale of the w(t) coefficients in the NLP (τ³(1 − τ)³ peaks at 1/64).
 _W_SCALE = 16.0
@@ -76,6 +85,7 @@ class _Structure:
     ranges: bool = False  # joint ranges or a keep-out disc: the end rows of solver.nlp_step.edge_rows
     clusters: int = 0  # rows on the parabola tops of the peak nodes' clusters (see _Nlp)
     lean: bool = False  # no rows of the peak terms at the clusters' own instants (see _Nlp)
+    node_x: bool = True  # rows of x at the time nodes' w too, not only on the fixed ω grid
 
 
 def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
@@ -102,7 +112,8 @@ class _Nlp:
     is at least each of its three values, so the feasible set is the same (on the bench's (8, 4)
     requests the same optima to 6.6e-10, 9-11% less time per plan). ``coarse``: built with
     :func:`solver.nlp.coarse_options` (the peak-locating stage; without ``lean``, which changes its
-    path).
+    path). |x| <= 1 − margin holds on ``key.grid`` fixed ω and, with ``key.node_x``, at the nodes' own
+    w (the peak-locating stage has the fixed grid only, :data:`COARSE_X_GRID`).
     """
 
     def __init__(self, key: _Structure, settings: SolverSettings, coarse: bool = False) -> None:
@@ -133,7 +144,8 @@ class _Nlp:
             grid_cost = obj
         if key.peak_nodes:
             prof = member(params["taus"])
-            xis.append(prof.xi)
+            if key.node_x:
+                xis.append(prof.xi)
             tau1, tau2, rate1, rate2 = prof.tau1, prof.tau2, prof.d_q1, prof.d_q2
             crit = criterion(key.objective)
             refs = NlpRefs((tref1, tref2), (tlim1, tlim2), (rlim1, rlim2))
@@ -233,7 +245,8 @@ def optimise_family(
     if peak:
         key = replace(key, clusters=peak_grid_clusters(key.peak_nodes))
     # a peak objective's uniform stage only locates the peaks: solved to coarse tolerances
-    locate = _nlp(key, settings, coarse=True) if peak else None
+    locate_key = replace(key, node_x=False, grid=max(key.grid, COARSE_X_GRID))
+    locate = _nlp(locate_key, settings, coarse=True) if peak else None
     nlp = _nlp(replace(key, lean=peak), settings)
     a_scale = _a_scale(problem)
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
