@@ -332,7 +332,7 @@ def optimise_single_step(
                 settings=settings, b4_range=b4_range, time_grid=True,
             )  # fmt: skip
     if gave_up:
-        rescued = scalar_search(problem, objective, window, duration, limits, run.stats)
+        rescued = scalar_search(problem, objective, window, duration, limits, run.stats, settings.deadline)
         if rescued is not None:
             b4, final, cert, stats = rescued
             return OptimiseOutcome(PlanStatus.OK, "", b4, problem.goal.theta0, final, cert, stats)

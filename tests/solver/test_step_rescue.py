@@ -109,7 +109,8 @@ def test_the_rescue_keeps_a_torque_limit(monkeypatch: pytest.MonkeyPatch) -> Non
     plan = ok_plan(result)
     assert result.solver.name == "bounded_scalar"
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
-    assert max(float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2)))) <= limit * (1.0 + 1e-6)
+    # within the nominal limit, not on the planner's 1e-6 tolerance
+    assert max(float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2)))) <= limit
     assert plan.effort <= _scan(lambda p: p.effort, limits) * (1.0 + 1e-6)
     assert plan.effort > free.effort  # the limit costs effort
 
@@ -129,3 +130,40 @@ def test_the_rescue_of_min_time_is_the_shortest_step(monkeypatch: pytest.MonkeyP
     assert plan.duration <= shortest * (1.0 + 1e-6)
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
     assert max(float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2)))) <= 1.0 + 1e-6
+
+
+def _rescued(objective: Objective, limits: Limits, monkeypatch: pytest.MonkeyPatch) -> solver.PlanResult:
+    """The request with IPOPT giving up (the rescue answers)."""
+    monkeypatch.setattr(Nlp, "solve", _gives_up)
+    result = solver.plan(START, GOAL, system=make_system(UNIT), objective=objective, limits=limits,
+                         method=Method.SINGLE_STEP)  # fmt: skip
+    monkeypatch.undo()
+    return result
+
+
+def test_the_rescue_keeps_a_limit_at_its_plain_optimum(monkeypatch: pytest.MonkeyPatch) -> None:
+    """min_peak_torque under a torque limit 2e-6 above the least peak: the plain search's b4 (the least
+    peak) keeps it, though none of the limit scan's points does (review of d062b53: it was refused)."""
+    least = ok_plan(_rescued(Objective.MIN_PEAK_TORQUE, Limits(), monkeypatch))
+    limit = 1.000002 * max(least.peak_torque)
+    result = _rescued(Objective.MIN_PEAK_TORQUE, Limits(torque=(limit, limit)), monkeypatch)
+    plan = ok_plan(result)
+    assert result.solver.name == "bounded_scalar"
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
+    assert max(float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2)))) <= limit
+
+
+def test_the_rescue_finds_a_narrow_window_of_a_rate_limit(monkeypatch: pytest.MonkeyPatch) -> None:
+    """min ∫τ² under a joint-rate limit 3e-5 above the least peak rate of the test's scan (1001 b4):
+    the b4 that keep it form a window narrower than the limit scan's spacing, which the search for the
+    least excess finds; the plan keeps the limit on 20001 instants and its ∫τ² is no more than that of
+    the scan's best b4 within the limit."""
+    least_rate = _scan(lambda p: max(p.peak_joint_rate))
+    limit = 1.00003 * least_rate
+    limits = Limits(joint_rate=(limit, limit))
+    result = _rescued(Objective.MIN_TORQUE_SQUARED, limits, monkeypatch)
+    plan = ok_plan(result)
+    assert result.solver.name == "bounded_scalar"
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
+    assert max(float(np.max(np.abs(m.d_q1))), float(np.max(np.abs(m.d_q2)))) <= limit
+    assert plan.effort <= _scan(lambda p: p.effort, limits) * (1.0 + 1e-6)
