@@ -183,7 +183,7 @@ class PlanRequest(CycleOptions):
         description="Polish the polynomial plan by direct collocation of the free-floating dynamics "
         "(objective min_torque_squared only); the certificate is then the momentum residual, not exact. "
         "The collocation imposes the limits itself: when the polynomial plan breaks them, it starts from "
-        "the plan without limits.",
+        "the plan without limits, and the answer is the refusal if the refined plan breaks them too.",
     )
 
     @model_validator(mode="after")

@@ -15,7 +15,7 @@ from typing import Any
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, base_rotation_bounds
 from solver.cycle_bounds import Attitude, CycleRange, check_max_sweep, window_target
-from solver.cycles import plan_multi_step, plan_orientation, refine_intervals, refined_multi_step
+from solver.cycles import plan_multi_step, plan_orientation
 from solver.errors import InputError
 from solver.families import FamilyShape, PaperFamily, build_family_plan, optimise_family
 from solver.feasibility import SingleStepRange, bound_refusal, single_step_range
@@ -25,10 +25,10 @@ from solver.model import System
 from solver.nlp import expired
 from solver.optimise import optimise_single_step
 from solver.plan_limits import enforce_limits
+from solver.plan_refine import refine_past_limits, refine_plan, timed_out
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
-from solver.refine import RefineSettings, build_refined_plan
-from solver.refine import refine as refine_trajectory
-from solver.result import Method, PlanResult, PlanStatus, Refinement
+from solver.refine import RefineSettings
+from solver.result import Method, PlanResult, PlanStatus
 from solver.segments import Trajectory
 from solver.single_step import SingleStepProblem
 from solver.three_step import plan_three_step_optimised
@@ -118,67 +118,16 @@ class PlanningProblem:
             return replace(refusal, message=refusal.message + note)
         deadline = self.settings.deadline
         if expired(deadline):
-            return _timeout(bounds)
+            return timed_out(bounds)
         if cycles:
             result = self._check_limits(self._multi_step(start, goal, bounds))
         else:
             result = self._polynomial(start, goal, bounds)
         if self.refine and result.status is PlanStatus.LIMITS_INFEASIBLE:
-            return self._refined_past_limits(result, start, goal, bounds)
+            return refine_past_limits(self, result, start, goal, bounds)
         if not self.refine or not result.success or result.plan is None:
             return result
-        return self._refined(result, start, goal, bounds)
-
-    def _refined(
-        self, result: PlanResult, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
-    ) -> PlanResult:
-        """The collocation refinement of the successful polynomial plan ``result``: the refined plan if
-        it passes the limits, else ``result`` with the refinement's reason."""
-        assert result.plan is not None
-        deadline = self.settings.deadline
-        if expired(deadline):
-            return _timeout(bounds)
-        default = RefineSettings(
-            intervals=refine_intervals(len(result.plan.trajectory.segments)),
-            max_iter=self.settings.max_iter,
-            max_cpu_time=self.settings.max_cpu_time,
-        )
-        refined = refine_trajectory(
-            self.system, start, goal, result.plan.trajectory, duration=self.duration, limits=self.limits,
-            window=self.goal_attitude, deadline=deadline,
-            settings=self.refine_settings if self.refine_settings is not None else default,
-        )  # fmt: skip
-        if refined.status is PlanStatus.SOLVER_TIMEOUT and expired(deadline):
-            return _timeout(bounds)
-        plan = self._check_limits(
-            build_refined_plan(refined, start, goal, self.samples, bounds, method=result.plan.method)
-        )
-        if result.plan.method is Method.MULTI_STEP:
-            plan = refined_multi_step(plan, result.plan)
-        if plan.success:
-            return replace(plan, refinement=Refinement(True, "", refined.stats))
-        # the refinement gave nothing that may be flown: keep the polynomial plan, and say so
-        reason = plan.message if refined.success else f"{refined.status.value}: {refined.detail}"
-        return replace(result, refinement=Refinement(False, reason, refined.stats))
-
-    def _refined_past_limits(
-        self, refusal: PlanResult, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
-    ) -> PlanResult:
-        """``refine`` where the polynomial plan breaks the limits (``refusal``): the collocation imposes
-        them itself, so it starts from the plan without limits; its plan when that passes the dense
-        limit check, else ``refusal``, saying that the refinement did not meet the limits either."""
-        loose = replace(self, start=start, goal=goal, limits=Limits(), refine=False).solve()
-        if not loose.success or loose.plan is None:
-            return refusal
-        out = self._refined(loose, start, goal, bounds)
-        if out.status is PlanStatus.SOLVER_TIMEOUT:
-            return out
-        if out.refinement is not None and out.refinement.converged:
-            broke = f"the polynomial plan breaks them ({refusal.message})"
-            return replace(out, message=f"{out.message}; refined from the plan without limits: {broke}")
-        reason = out.refinement.reason if out.refinement is not None else out.message
-        note = f"; refine: the collocation from the plan without limits did not meet them either ({reason})"
-        return replace(refusal, message=refusal.message + note, refinement=out.refinement)
+        return refine_plan(self, result, start, goal, bounds)
 
     def solve_for(self, theta0_final: float, method: Method) -> PlanResult:
         """This request with the goal's θ0 replaced by ``theta0_final`` [rad] and ``method``."""
@@ -216,7 +165,7 @@ class PlanningProblem:
             if single.status is PlanStatus.SOLVER_TIMEOUT:
                 return single
             if expired(self.settings.deadline):
-                return _timeout(bounds)
+                return timed_out(bounds)
         common = self._common()
         three = self._check_limits(
             plan_three_step_optimised(self.system, start, goal, bounds, samples=self.samples, **common)
@@ -320,11 +269,6 @@ class PlanningProblem:
     def _check_limits(self, result: PlanResult) -> PlanResult:
         """:func:`~solver.plan_limits.enforce_limits` with this request's system and limits."""
         return enforce_limits(self.system, self.limits, result)
-
-
-def _timeout(bounds: BaseRotationBounds) -> PlanResult:
-    status = PlanStatus.SOLVER_TIMEOUT
-    return PlanResult(status, f"{status.message}: the request's deadline passed", bounds)
 
 
 def plan(

@@ -3,14 +3,17 @@
 limit check (QA round 2 of issue 9: such requests were refused before the refinement was tried).
 
 The request: a random request of that QA run (Table 1, 30 s, min ∫τ²) with a q1 range the stop-and-go
-polynomial plan leaves by 12.59°; its refined plan without limits keeps q1 within [−66.2°, −8.1°].
+polynomial plan leaves by 12.59°; its refined plan without limits keeps q1 within [−66.2°, −8.1°] and
+peaks at 0.618 N m, so a lower q1 bound of −50° or a torque limit of 0.5 N m binds in the collocation.
 """
 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
+import pytest
 
 import solver
 from solver import JointConfig, Limits, Objective, PlanStatus
@@ -38,8 +41,8 @@ def test_refine_plans_a_q1_range_that_the_polynomial_plan_breaks() -> None:
     plan = ok_plan(result)
     assert result.refinement is not None and result.refinement.converged
     assert [seg.kind for seg in plan.trajectory.segments] == [solver.SegmentKind.COLLOCATION]
-    assert "refined from the plan without limits: the polynomial plan breaks them" in result.message
-    assert "q1 leaves its range" in result.message  # what the polynomial plan broke
+    assert "the refinement started from the plan without limits" in result.message
+    assert "as the polynomial plan breaks them: q1 leaves its range" in result.message
     # q1 = θ1 − θ0 on 20001 instants, from the trajectory's own angles
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
     q1 = m.theta1 - m.theta0
@@ -59,6 +62,58 @@ def test_a_refinement_that_cannot_meet_the_limits_leaves_the_refusal() -> None:
     limits = Limits(torque=(0.01, 0.01))  # example A needs about 0.6 N m in 10 s
     result = solver.plan(start, goal, objective=Objective.MIN_TORQUE_SQUARED, limits=limits, refine=True)
     assert result.status is PlanStatus.LIMITS_INFEASIBLE and result.plan is None
-    assert "the collocation from the plan without limits did not meet them either" in result.message
+    assert "refine: the refinement from the plan without limits gave no plan within them" in result.message
     assert result.refinement is not None and not result.refinement.converged
-    assert result.refinement.reason and result.refinement.reason in result.message
+    assert result.refinement.reason
+    # the note gives the reason without the generic lead, which names every kind of limit (the HTTP
+    # refusal's culprit fields are read from the message)
+    assert result.message.count(PlanStatus.LIMITS_INFEASIBLE.message) == 1
+
+
+@pytest.mark.parametrize(
+    ("limits", "binding"),
+    [
+        (Limits(q1=(math.radians(-50.0), Q1[1])), "q1"),
+        (Limits(torque=(0.5, 0.5)), "torque"),
+    ],
+)
+def test_the_collocation_imposes_a_binding_limit(limits: Limits, binding: str) -> None:
+    """Limits that the refined plan without limits breaks (q1 down to −66.2°, 0.618 N m): the refined
+    plan keeps them, at the limit, on 20001 instants."""
+    plan = ok_plan(_plan(True, limits))
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
+    if binding == "q1":
+        assert limits.q1 is not None
+        q1 = m.theta1 - m.theta0
+        assert limits.q1[0] <= float(np.min(q1)) <= limits.q1[0] + math.radians(0.1)  # held at its bound
+        assert float(np.max(q1)) <= limits.q1[1]
+    else:
+        top = max(float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2))))
+        assert 0.49 <= top <= 0.5 * (1.0 + 1e-6)
+    assert_momentum_ivp(plan, REF, n=801, tol=1e-5)
+
+
+def test_a_single_step_refined_under_a_torque_limit_its_polynomial_plan_breaks() -> None:
+    """Example A (10 s, min ∫τ²): the paper family's single step peaks at 4.47 N m, its refinement at
+    3.61 N m; under |τ| <= 3.4 N m both break the limit, and the collocation keeps it."""
+    start, goal = CASES["A"]
+    limits = Limits(torque=(3.4, 3.4))
+    plain = solver.plan(start, goal, objective=Objective.MIN_TORQUE_SQUARED, limits=limits)
+    assert plain.status is PlanStatus.LIMITS_INFEASIBLE
+    result = solver.plan(start, goal, objective=Objective.MIN_TORQUE_SQUARED, limits=limits, refine=True)
+    plan = ok_plan(result)
+    assert plan.method is solver.Method.SINGLE_STEP
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
+    assert 3.39 <= float(np.max(np.abs(m.tau1))) <= 3.4 * (1.0 + 1e-6)
+    assert float(np.max(np.abs(m.tau2))) <= 3.4 * (1.0 + 1e-6)
+
+
+@pytest.mark.parametrize("budget_s", [0.001, 0.005, 0.01, 0.02])
+def test_a_deadline_during_the_refinement_answers_solver_timeout(budget_s: float) -> None:
+    """The request's deadline passing at any stage (the polynomial plan, the plan without limits, the
+    collocation) answers SOLVER_TIMEOUT, never a bare refusal (review of 41184f4)."""
+    limits = Limits(q1=Q1)
+    settings = solver.SolverSettings(deadline=time.monotonic() + budget_s)
+    result = solver.plan(START, GOAL, objective=Objective.MIN_TORQUE_SQUARED, duration=30.0, limits=limits,
+                         refine=True, settings=settings)  # fmt: skip
+    assert result.status is PlanStatus.SOLVER_TIMEOUT, result.message
