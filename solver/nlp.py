@@ -31,6 +31,7 @@ import numpy.typing as npt
 from solver.result import PlanStatus, SolverStats
 
 __all__ = [
+    "BOUND_RELAX",
     "COARSE_TOL",
     "CONVERGED",
     "DEADLINE_STOP",
@@ -62,6 +63,9 @@ TIME_LIMITS = frozenset({"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"
 LIMIT_SAFETY = 1e-3
 #: The status IPOPT reports when the deadline callback stopped it.
 DEADLINE_STOP = "User_Requested_Stop"
+#: IPOPT's ``bound_relax_factor`` (its default; not set here): it may leave a variable that much
+#: (times max(1, |bound|)) outside its bounds.
+BOUND_RELAX = 1e-8
 
 
 def ipopt_options(max_iter: int, max_cpu_time: float, tol: float, acceptable_tol: float) -> dict[str, Any]:

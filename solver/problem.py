@@ -125,6 +125,17 @@ class AttitudeWindow:
         """True when unbounded on both sides."""
         return math.isinf(self.lo) and math.isinf(self.hi)
 
+    def inset(self, by: float) -> tuple[float, float]:
+        """(lo, hi), each finite end moved ``by`` × max(1, |end|) inwards (both to the middle when the
+        window is narrower than that). IPOPT relaxes a variable's bounds by its ``bound_relax_factor``
+        times max(1, |bound|): bounds imposed twice that inside hold exactly."""
+        lo = self.lo + by * max(1.0, abs(self.lo)) if math.isfinite(self.lo) else self.lo
+        hi = self.hi - by * max(1.0, abs(self.hi)) if math.isfinite(self.hi) else self.hi
+        if lo > hi:
+            mid = 0.5 * (self.lo + self.hi)
+            return mid, mid
+        return lo, hi
+
 
 @dataclass(frozen=True)
 class SolverSettings:

@@ -55,7 +55,7 @@ from solver.dynamics import base_rate
 from solver.joint_limits import DENSE_SAMPLES, x_band
 from solver.kinematics import JointConfig
 from solver.model import System
-from solver.nlp import LIMIT_SAFETY, Run, expired, plan_status
+from solver.nlp import BOUND_RELAX, LIMIT_SAFETY, Run, expired, plan_status
 from solver.problem import AttitudeWindow, Limits
 from solver.result import Method, Plan, PlanResult, PlanStatus, SolverStats
 from solver.segments import Trajectory
@@ -247,7 +247,7 @@ def _refine_on_mesh(
     ubx_x = np.full((6, nlp.n_nodes), np.inf)
     first = np.array([start.theta0, start.theta1, start.theta2, 0.0, 0.0, 0.0])
     lbx_x[:, 0] = ubx_x[:, 0] = first
-    lo, hi = (goal.theta0, goal.theta0) if window is None else (window.lo, window.hi)
+    lo, hi = (goal.theta0, goal.theta0) if window is None else window.inset(2.0 * BOUND_RELAX)
     lbx_x[:, -1] = [lo, goal.theta1, goal.theta2, -np.inf, 0.0, 0.0]
     ubx_x[:, -1] = [hi, goal.theta1, goal.theta2, np.inf, 0.0, 0.0]
     x0[:, 0] = first

@@ -323,3 +323,35 @@ def test_a_refined_plans_peak_rate_is_the_top_of_its_narrow_lobe() -> None:
     dense = (float(np.max(np.abs(m.d_q1))), float(np.max(np.abs(m.d_q2))))
     for j in range(2):
         assert plan.peak_joint_rate[j] >= dense[j] * (1.0 - 1e-9)
+
+
+def test_a_window_whose_end_binds_keeps_theta0_final_inside_it() -> None:
+    """A refinement whose θ0_fin ends on its window's edge (a random request of QA round 2, Table 1,
+    30 s, window ±0.1 rad about the goal's θ0): IPOPT relaxes bounds by 1e-8 × |bound|, which left θ0_fin
+    1.74e-8 rad outside and failed the certificate's 1e-8 boundary tolerance (three meshes, 4.7 s, then
+    the unrefined plan). The window is imposed that much inside: the refinement converges, θ0_fin lies
+    in the window and the goal error is that of the joints only."""
+    start = JointConfig(1.8911616113693697, 1.651570116429486, -0.5484613980143198)
+    goal = JointConfig(1.6421278733960967, 1.5015631164689154, -0.09139992516428275)
+    window = solver.AttitudeWindow(goal.theta0 - 0.1, goal.theta0 + 0.1)
+    result = solver.plan(start, goal, objective=solver.Objective.MIN_TORQUE_SQUARED, duration=30.0,
+                         refine=True, goal_attitude=window)  # fmt: skip
+    assert result.refinement is not None and result.refinement.converged, result.refinement
+    assert result.plan is not None
+    end = result.plan.trajectory.evaluate(np.array([result.plan.duration]))
+    assert window.lo <= float(end.theta0[0]) <= window.hi
+    assert abs(float(end.theta0[0]) - window.hi) <= 1e-6  # the window binds (its upper end)
+
+
+@pytest.mark.parametrize(
+    ("lo", "hi", "want"),
+    [
+        (-0.5, 2.0, (-0.5 + 1e-8, 2.0 - 2e-8)),
+        (-math.inf, 3.0, (-math.inf, 3.0 - 3e-8)),
+        (1.0, 1.0, (1.0, 1.0)),
+    ],
+)
+def test_window_inset(lo: float, hi: float, want: tuple[float, float]) -> None:
+    """AttitudeWindow.inset moves each finite end by ``by`` × max(1, |end|), to the middle if narrower."""
+    got = solver.AttitudeWindow(lo, hi).inset(1e-8)
+    assert got == pytest.approx(want, rel=1e-15, abs=1e-15)
