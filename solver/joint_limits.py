@@ -169,16 +169,33 @@ def limit_margins(
 ) -> LimitMargins:
     """The :class:`LimitMargins` of a planned motion.
 
-    The q2 and keep-out margins are exact: they follow from the certificate's range of x (q2 is
-    monotonic in x on one branch, and the end effector's distance is √(L1² + L2² + 2 L1 L2 x)). The q1
-    margin is exact on the steps with a closed form and measured at ``samples`` instants of each other
-    step, ends included.
+    The q2 and keep-out margins follow from the certificate's range of x (q2 is monotonic in x on one
+    branch, and the end effector's distance is √(L1² + L2² + 2 L1 L2 x)): exact for the steps with a
+    closed form; a free-form step's q2 is also measured at ``samples`` instants, since it may leave the
+    branch. The q1 margin is exact on the steps with a closed form and measured at ``samples`` instants
+    of each other step, ends included.
     """
     q1 = None
     if limits.q1 is not None:
         q1 = _range_margin(*_q1_range(trajectory, samples), limits.q1)
     x_part = x_range_margins(system, limits, certificate.x_min, certificate.x_max)
-    return LimitMargins(q1, x_part.q2, x_part.keep_out)
+    q2 = x_part.q2
+    free = _free_form_q2_range(trajectory, samples) if limits.q2 is not None else None
+    if limits.q2 is not None and q2 is not None and free is not None:  # a free-form step may leave the
+        q2 = min(q2, _range_margin(*free, limits.q2))  # elbow's branch: q2 itself, not only cos q2
+    return LimitMargins(q1, q2, x_part.keep_out)
+
+
+def _free_form_q2_range(trajectory: Trajectory, samples: int) -> tuple[float, float] | None:
+    """min and max of q2 = θ2 − θ1 over the free-form steps (the collocation's) at ``samples`` instants
+    each, ends included; None when every step has a closed form. Those steps keep q2 on one branch,
+    where x = cos q2 gives q2 exactly; a free-form step may pass q2 = 0 or ±π, where cos q2 does not."""
+    lo, hi = math.inf, -math.inf
+    for seg in trajectory.segments:
+        if not isinstance(seg, LockedElbowSegment | ElbowSegment | QuarticSegment):
+            q = seg.evaluate(np.linspace(0.0, seg.duration, samples)).q2
+            lo, hi = min(lo, float(np.min(q))), max(hi, float(np.max(q)))
+    return (lo, hi) if lo <= hi else None
 
 
 def x_range_margins(system: System, limits: Limits, x_min: float, x_max: float) -> LimitMargins:
