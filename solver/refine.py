@@ -319,7 +319,7 @@ def _q_ranges(system: System, limits: Limits, start: JointConfig) -> tuple[Float
     if limits.q1 is not None:
         lo[0], hi[0] = limits.q1
     band = x_band(system, limits)
-    if not band.is_full:
+    if not band.is_full or limits.q2 is not None:  # a whole branch, [0, π]: a full band, still a range
         a, b = math.acos(band.hi), math.acos(band.lo)
         lo[1], hi[1] = (a, b) if start.theta2 - start.theta1 >= 0.0 else (-b, -a)
     return lo + RANGE_SAFETY * (hi > lo), hi - RANGE_SAFETY * (hi > lo)

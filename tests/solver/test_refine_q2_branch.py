@@ -48,3 +48,20 @@ def test_a_q2_range_of_a_whole_branch_holds_the_refined_plan(branch: tuple[float
     margin = result.plan.margins.q2
     assert margin is not None and margin >= -1e-9
     assert margin <= min(lo - branch[0], branch[1] - hi) + 1e-9  # the margin is the plan's own
+
+
+def test_the_refinement_keeps_a_whole_branch_q2_range_itself() -> None:
+    """The collocation carries the range [0, π] as q2 rows (not only a band of cos q2), so the answer
+    is the refined plan, not the stop-and-go one (∫τ² about 30x lower)."""
+    limits = Limits(q2=(0.0, math.pi))
+    result = solver.plan(
+        START, GOAL, duration=DURATION, objective=Objective.MIN_TORQUE_SQUARED, limits=limits, refine=True
+    )
+    assert result.refinement is not None and result.refinement.converged, result.refinement
+    assert result.success and result.plan is not None
+    assert [seg.kind for seg in result.plan.trajectory.segments] == [solver.SegmentKind.COLLOCATION]
+    lo, hi = _q2_hull(result.plan)
+    assert 0.0 <= lo and hi <= math.pi
+    plain = solver.plan(START, GOAL, duration=DURATION, objective=Objective.MIN_TORQUE_SQUARED, limits=limits)
+    assert plain.success and plain.plan is not None
+    assert result.plan.effort < plain.plan.effort / 10.0
