@@ -19,7 +19,15 @@ from typing import Any, Protocol
 
 from solver.problem import Limits, Objective
 
-__all__ = ["Criterion", "NlpRefs", "StepPeaks", "criterion", "split_durations"]
+__all__ = [
+    "Criterion",
+    "NlpRefs",
+    "StepPeaks",
+    "bounded_split",
+    "criterion",
+    "least_durations",
+    "split_durations",
+]
 
 
 class StepPeaks(Protocol):
@@ -67,6 +75,42 @@ def split_durations(weights: Sequence[float], total: float) -> list[float]:
     if s <= 0.0:
         return [total / len(roots)] * len(roots)
     return [total * r / s for r in roots]
+
+
+def least_durations(stats: Sequence[StepPeaks], limits: Limits) -> list[float]:
+    """The shortest duration [s] of each step that keeps the torque and rate ``limits`` (torques scale
+    as 1/T², rates as 1/T; 0 for a step without limits)."""
+    out = []
+    for st in stats:
+        t = 0.0
+        if limits.torque is not None:
+            t = max(t, *(math.sqrt(st.tau[j] / limits.torque[j]) for j in range(2)))
+        if limits.joint_rate is not None:
+            t = max(t, *(st.rate[j] / limits.joint_rate[j] for j in range(2)))
+        out.append(t * (1.0 + 1e-9))
+    return out
+
+
+def bounded_split(weights: Sequence[float], total: float, least: Sequence[float]) -> list[float]:
+    """:func:`split_durations` with every T_i >= ``least[i]``: a step whose share falls short gets its
+    least, the others share the rest as before (water filling: for the least largest peak and for the
+    least Σ E_i / T_i³ alike, the optimum under these bounds). Where the least durations add up to more
+    than ``total`` (no split keeps the limits), the unbounded split; where no bound binds, the same."""
+    if sum(least) > total:
+        return split_durations(weights, total)
+    held = [False] * len(weights)
+    while True:
+        free = [i for i, h in enumerate(held) if not h]
+        rest = total - sum(least[i] for i, h in enumerate(held) if h)
+        shares = split_durations([weights[i] for i in free], rest)
+        out = list(least)
+        for i, share in zip(free, shares, strict=True):
+            out[i] = share
+        short = [i for i, share in zip(free, shares, strict=True) if share < least[i]]
+        if not short:  # a share below its least leaves the others more, so this ends
+            return out
+        for i in short:
+            held[i] = True
 
 
 def _squares(values: Sequence[Any]) -> tuple[Any, Any]:
@@ -130,8 +174,10 @@ class Criterion:
         return max(st.tau[0] / ref[0], st.tau[1] / ref[1])
 
     def split(self, stats: Sequence[StepPeaks], total: float, limits: Limits) -> list[float]:
-        """Three-step durations summing to ``total``: T_i ∝ √P_i (the least largest peak)."""
-        return split_durations([self._unit_peak(st, limits) for st in stats], total)
+        """Step durations summing to ``total``: T_i ∝ √P_i (the least largest peak), each at least its
+        shortest under the limits where that can be (:func:`bounded_split`)."""
+        weights = [self._unit_peak(st, limits) for st in stats]
+        return bounded_split(weights, total, least_durations(stats, limits))
 
     def step_cost(self, stats: Sequence[StepPeaks], durations: Sequence[float], limits: Limits) -> float:
         """The objective of steps with unit-duration figures ``stats`` flown in ``durations``."""
@@ -161,8 +207,9 @@ class _MinTorqueSquared(Criterion):
         return trajectory.effort()
 
     def split(self, stats: Sequence[StepPeaks], total: float, limits: Limits) -> list[float]:
-        """T_i ∝ E_i^¼ (the least Σ E_i / T_i³)."""
-        return split_durations([st.energy**0.5 for st in stats], total)
+        """T_i ∝ E_i^¼ (the least Σ E_i / T_i³), each at least its shortest under the limits where that
+        can be (:func:`bounded_split`)."""
+        return bounded_split([st.energy**0.5 for st in stats], total, least_durations(stats, limits))
 
     def step_cost(self, stats: Sequence[StepPeaks], durations: Sequence[float], limits: Limits) -> float:
         return float(sum(st.energy / d**3 for st, d in zip(stats, durations, strict=True) if d > 0))

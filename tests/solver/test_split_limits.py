@@ -1,0 +1,109 @@
+"""The time split of a manoeuvre of several steps keeps the torque and rate limits where a split can
+(QA round 3 of issue 9).
+
+The three-step and multi-step durations were split by the objective alone (T_i ∝ E_i^¼ for ∫τ², ∝ √P_i
+for the peak torque) and the plan refused when that split broke a limit, although another split of the
+same steps keeps it: ∫τ² under torque limits (the min-peak plan of the same request keeps them), and
+either objective under joint-rate limits, which neither split looked at. Each step now gets at least
+its shortest duration under the limits (and the others share the rest as before).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import solver
+from solver import Body, JointConfig, Limits, Method, Objective, System
+
+#: A random system and request of that QA run (its single step keeps the limits; three steps did not).
+SYSTEM = System(
+    (
+        Body(319.8877180078299, 80.17216512730283, 0.8634696029042266, 0.0),
+        Body(50.89611137050112, 4.843862077709182, 0.7178990647191053, 0.5260246342768019),
+        Body(31.81148328809156, 4.056053129473311, 0.7050973655016298, 0.30143832697653405),
+    )
+)
+START = JointConfig(-1.536908772709123, 0.5239506611509359, 2.3317567574380424)
+GOAL = JointConfig(-1.5460929043307545, 0.4879502297821081, 3.3519869545558416)
+TORQUE = (0.49260774402986274, 0.30541554232103113)
+DURATION = 30.954682971283358
+
+
+def _dense(plan: solver.Plan) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Peak |τ1|, |τ2| and |q̇1|, |q̇2| at 20001 instants of the trajectory (not the plan's own peaks)."""
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
+    tau = (float(np.max(np.abs(m.tau1))), float(np.max(np.abs(m.tau2))))
+    return tau, (float(np.max(np.abs(m.d_q1))), float(np.max(np.abs(m.d_q2))))
+
+
+def _keeps(plan: solver.Plan, limits: Limits) -> None:
+    tau, rate = _dense(plan)
+    for peaks, limit in ((tau, limits.torque), (rate, limits.joint_rate)):
+        if limit is not None:
+            assert peaks[0] <= limit[0] * (1 + 1e-6) and peaks[1] <= limit[1] * (1 + 1e-6), (peaks, limit)
+    ends = plan.trajectory.evaluate(np.array([0.0, plan.duration]))
+    assert abs(float(ends.theta0[1]) - plan.goal.theta0) <= 1e-9
+
+
+@pytest.mark.parametrize("method", [Method.THREE_STEP, Method.MULTI_STEP])
+def test_torque_squared_steps_keep_the_torque_limits_the_min_peak_split_keeps(method: Method) -> None:
+    limits = Limits(torque=TORQUE)
+
+    def plan(objective: Objective) -> solver.Plan:
+        result = solver.plan(
+            START, GOAL, system=SYSTEM, duration=DURATION, objective=objective, method=method, limits=limits
+        )
+        assert result.success and result.plan is not None, result.message
+        return result.plan
+
+    peak, squared = plan(Objective.MIN_PEAK_TORQUE), plan(Objective.MIN_TORQUE_SQUARED)
+    _keeps(squared, limits)
+    assert squared.duration == pytest.approx(DURATION, rel=1e-12)
+    assert abs(float(squared.goal.theta0) - GOAL.theta0) <= 1e-9
+    assert squared.effort < peak.effort  # the least ∫τ² under the limits, not the min-peak plan's
+
+
+@pytest.mark.parametrize(
+    ("objective", "start", "goal", "duration", "rate"),
+    [
+        (Objective.MIN_PEAK_TORQUE, (2.432463478087638, -1.705604826678059, -3.133288821401834),
+         (-0.20371225794583303, 1.6383266622805577, -0.9526217634058471), 16.588615270006414,
+         (0.9571270106224208, 0.5894123285810471)),
+        (Objective.MIN_TORQUE_SQUARED, (0.5983504022311443, 2.488954241104971, 0.19374424491898345),
+         (0.8934194819992638, 1.936565646653989, -0.31405132402225266), 18.880564257602877,
+         (0.14943622569463041, 0.11252253106450703)),
+    ],
+)  # fmt: skip
+def test_three_steps_keep_joint_rate_limits_a_split_can_keep(
+    objective: Objective,
+    start: tuple[float, float, float],
+    goal: tuple[float, float, float],
+    duration: float,
+    rate: tuple[float, float],
+) -> None:
+    """Table 1; the objective's own split broke |q̇2| by 20% / 10%."""
+    limits = Limits(joint_rate=rate)
+    result = solver.plan(
+        JointConfig(*start), JointConfig(*goal), duration=duration, objective=objective,
+        method=Method.THREE_STEP, limits=limits,
+    )  # fmt: skip
+    assert result.success and result.plan is not None, result.message
+    _keeps(result.plan, limits)
+    assert result.plan.duration == pytest.approx(duration, rel=1e-12)
+    assert abs(result.plan.goal.theta0 - goal[0]) <= 1e-9
+
+
+def test_a_split_that_no_limit_binds_is_the_objectives_own() -> None:
+    """Limits the objective's split keeps leave the plan as without them (same durations)."""
+    free = solver.plan(START, GOAL, system=SYSTEM, duration=DURATION, objective=Objective.MIN_TORQUE_SQUARED,
+                       method=Method.THREE_STEP)  # fmt: skip
+    assert free.success and free.plan is not None
+    tau, rate = _dense(free.plan)
+    limits = Limits(torque=(2 * tau[0], 2 * tau[1]), joint_rate=(2 * rate[0], 2 * rate[1]))
+    kept = solver.plan(START, GOAL, system=SYSTEM, duration=DURATION, objective=Objective.MIN_TORQUE_SQUARED,
+                       method=Method.THREE_STEP, limits=limits)  # fmt: skip
+    assert kept.success and kept.plan is not None
+    assert [s.duration for s in kept.plan.trajectory.segments] == [
+        s.duration for s in free.plan.trajectory.segments
+    ]
