@@ -46,6 +46,7 @@ from solver.single_step import SingleStepProblem
 from solver.slot_rows import Q1_SLOTS, X_SLOTS, slot_count
 from solver.step_rescue import into_exact_interval, range_miss, scalar_search
 from solver.step_slots import BoxMerit, SlotCurves, XSlots, solve_slots, step_loads
+from solver.window_rescue import at_fixed_attitudes
 from solver.window_scan import WindowScan, window_start
 
 FloatArray = np.ndarray[Any, np.dtype[np.float64]]
@@ -336,6 +337,21 @@ def optimise_single_step(
         if rescued is not None:
             b4, final, cert, stats = rescued
             return OptimiseOutcome(PlanStatus.OK, "", b4, problem.goal.theta0, final, cert, stats)
+        if window is not None:  # the next candidates: θ0_fin fixed at attitudes of the window
+
+            def fixed_at(fixed: SingleStepProblem, box: Interval) -> OptimiseOutcome:
+                return optimise_single_step(
+                    fixed, objective=objective, window=None, theta_range=None, limits=limits,
+                    start_point=(0.5 * (box.lo + box.hi), fixed.goal.theta0), duration=duration,
+                    fixed_b4=None, settings=settings, b4_range=box,
+                )  # fmt: skip
+
+            best = at_fixed_attitudes(
+                problem, t_lo, t_hi, fixed_at, objective=objective, limits=limits, duration=duration,
+                deadline=settings.deadline,
+            )  # fmt: skip
+            if best is not None:
+                return best
     if status is not PlanStatus.OK:
         tries = [(b4, theta0_final), (b4_of(np.asarray(start_z)), start_z[1])]
         status, detail = range_miss(problem, limits, tries, status, detail)

@@ -1,0 +1,80 @@
+"""What follows a single-step solve with θ0_fin free in a window that IPOPT gave up on: the same request
+with θ0_fin fixed at a few attitudes of the window (each with the exact b4 interval, its box and its own
+rescue, :func:`solver.step_rescue.scalar_search`), the best of those that plan.
+
+A request of QA round 3 of issue 9 (a tiny θ1 travel, so b4 near −6e5): IPOPT gave up on the window's
+NLP (``Search_Direction_Becomes_Too_Small``) although a step to an attitude of the window kept every
+limit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+from solver.bounds import Interval
+from solver.kinematics import JointConfig
+from solver.nlp import expired
+from solver.nlp_step import ranges_broken
+from solver.objectives import criterion
+from solver.problem import Limits, Objective
+from solver.result import PlanStatus
+from solver.segments import Trajectory
+from solver.single_step import SingleStepProblem
+
+if TYPE_CHECKING:
+    from solver.optimise import OptimiseOutcome
+
+__all__ = ["ATTITUDES", "at_fixed_attitudes"]
+
+#: Attitudes of the window tried, evenly inside it (midpoints of as many equal parts).
+ATTITUDES = 7
+
+#: ``solve(problem, b4_range)``: the fixed-attitude optimisation of ``problem`` (its goal's θ0 fixed)
+#: started at the middle of its exact b4 interval ``b4_range``.
+FixedSolve = Callable[[SingleStepProblem, Interval], "OptimiseOutcome"]
+
+
+def at_fixed_attitudes(
+    problem: SingleStepProblem,
+    lo: float,
+    hi: float,
+    solve: FixedSolve,
+    *,
+    objective: Objective,
+    limits: Limits,
+    duration: float,
+    deadline: float | None,
+) -> OptimiseOutcome | None:
+    """The best fixed-attitude outcome (by ``objective``'s dense cost; ``min_time``: the duration) over
+    :data:`ATTITUDES` attitudes evenly inside [``lo``, ``hi``] (the window within the reachable
+    θ0_fin range) whose plans keep the limits; None when the range is not finite or none does. The best of
+    these attitudes: a step that may be flown, not the window's optimum."""
+    if not (math.isfinite(lo) and math.isfinite(hi)) or hi < lo:
+        return None
+    crit = criterion(objective)
+    best: tuple[float, OptimiseOutcome] | None = None
+    goal = problem.goal
+    for i in range(ATTITUDES):
+        if expired(deadline):
+            break
+        theta = lo + (hi - lo) * (i + 0.5) / ATTITUDES
+        fixed = SingleStepProblem(
+            problem.system, problem.start, JointConfig(theta, goal.theta1, goal.theta2), problem.band, limits
+        )
+        interval = fixed.exact_b4_interval(theta)
+        if interval is None or not (math.isfinite(interval.lo) and math.isfinite(interval.hi)):
+            continue
+        outcome = solve(fixed, interval)
+        if outcome.status is not PlanStatus.OK:
+            continue
+        segment = fixed.segment(outcome.b4, outcome.theta0_final, outcome.duration)
+        step = Trajectory((segment,))
+        cert = outcome.certificate
+        if limits.broken_by(*step.peaks()) or cert is None or ranges_broken(fixed, limits, segment, cert):
+            continue  # the planner's last gate would refuse it
+        cost = outcome.duration if objective is Objective.MIN_TIME else crit.dense_cost(step, limits)
+        if best is None or cost < best[0]:
+            best = (cost, outcome)
+    return None if best is None else best[1]
