@@ -14,6 +14,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from solver.bounds import Interval
+from solver.certificate import Certificate
 from solver.kinematics import JointConfig
 from solver.nlp import expired
 from solver.nlp_step import ranges_broken
@@ -26,7 +27,7 @@ from solver.single_step import SingleStepProblem
 if TYPE_CHECKING:
     from solver.optimise import OptimiseOutcome
 
-__all__ = ["ATTITUDES", "at_fixed_attitudes"]
+__all__ = ["ATTITUDES", "at_fixed_attitudes", "step_keeps"]
 
 #: Attitudes of the window tried, evenly inside it (midpoints of as many equal parts).
 ATTITUDES = 7
@@ -69,12 +70,30 @@ def at_fixed_attitudes(
         outcome = solve(fixed, interval)
         if outcome.status is not PlanStatus.OK:
             continue
-        segment = fixed.segment(outcome.b4, outcome.theta0_final, outcome.duration)
-        step = Trajectory((segment,))
         cert = outcome.certificate
-        if limits.broken_by(*step.peaks()) or cert is None or ranges_broken(fixed, limits, segment, cert):
+        if cert is None or not step_keeps(
+            fixed, limits, outcome.b4, outcome.theta0_final, outcome.duration, cert
+        ):
             continue  # the planner's last gate would refuse it
+        step = Trajectory((fixed.segment(outcome.b4, outcome.theta0_final, outcome.duration),))
         cost = outcome.duration if objective is Objective.MIN_TIME else crit.dense_cost(step, limits)
         if best is None or cost < best[0]:
             best = (cost, outcome)
     return None if best is None else best[1]
+
+
+def step_keeps(
+    problem: SingleStepProblem,
+    limits: Limits,
+    b4: float,
+    theta0_final: float,
+    duration: float,
+    cert: Certificate,
+) -> bool:
+    """True when the step (b4, θ0_fin) of ``problem`` flown in ``duration`` [s] keeps the torque and rate
+    ``limits`` (its peaks) and the joint ranges and the disc (``cert``; q1 densely), as the planner's
+    last gate (:func:`solver.plan_limits.enforce_limits`) checks them."""
+    segment = problem.segment(b4, theta0_final, duration)
+    if limits.broken_by(*Trajectory((segment,)).peaks()):
+        return False
+    return not ranges_broken(problem, limits, segment, cert)
