@@ -111,8 +111,8 @@ class PlanningProblem:
         cycles = self.method is Method.MULTI_STEP or (
             refusal is not None and self.method is Method.AUTO and self.allow_cycles
         )
-        if refusal is not None and not cycles:
-            return refusal
+        if refusal is not None and not cycles:  # limits that narrow the bounds: the refinement may keep them
+            return self._refined_past_limits(refusal, start, goal, bounds)
         if refusal is not None and self.objective is Objective.FIXED_B4:
             note = "; cycles would reach it, but objective fixed_b4 plans the paper's single step only"
             return replace(refusal, message=refusal.message + note)
@@ -123,10 +123,8 @@ class PlanningProblem:
             result = self._check_limits(self._multi_step(start, goal, bounds))
         else:
             result = self._polynomial(start, goal, bounds)
-        if self.refine and result.status is PlanStatus.LIMITS_INFEASIBLE:
+        if not self.refine or result.status is PlanStatus.LIMITS_INFEASIBLE or not result.success:
             return self._refined_past_limits(result, start, goal, bounds)
-        if not self.refine or not result.success or result.plan is None:
-            return result
         return self._refined(result, start, goal, bounds)
 
     def _refined(
@@ -164,9 +162,11 @@ class PlanningProblem:
     def _refined_past_limits(
         self, refusal: PlanResult, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
     ) -> PlanResult:
-        """``refine`` where the polynomial plan breaks the limits (``refusal``): the collocation imposes
-        them itself, so it starts from the plan without limits; its plan when that passes the dense
-        limit check, else ``refusal``, saying that the refinement did not meet the limits either."""
+        """``refine`` where the plan breaks the limits or they narrow the bounds (``refusal``; any result
+        but LIMITS_INFEASIBLE is returned as it is): the collocation, which imposes them, starts from the
+        plan without limits; its plan if it passes the dense limit check, else ``refusal``, saying so."""
+        if not self.refine or refusal.status is not PlanStatus.LIMITS_INFEASIBLE:
+            return refusal
         loose = replace(self, start=start, goal=goal, limits=Limits(), refine=False).solve()
         if not loose.success or loose.plan is None:
             return refusal

@@ -62,3 +62,49 @@ def test_a_refinement_that_cannot_meet_the_limits_leaves_the_refusal() -> None:
     assert "the collocation from the plan without limits did not meet them either" in result.message
     assert result.refinement is not None and not result.refinement.converged
     assert result.refinement.reason and result.refinement.reason in result.message
+
+
+#: QA round 3: a random system and request whose q2 range narrows the tight bounds past its Δθ0, so no
+#: three-step plan keeps it (refused before any solve); the refined three-step plan without limits does.
+SYSTEM3 = solver.System(
+    (
+        solver.Body(317.80649793080124, 193.60547573266874, 0.5444295435660478, 0.0),
+        solver.Body(52.19729012076836, 1.797292111362534, 0.6367617327479127, 0.7916491319653639),
+        solver.Body(23.240323173260506, 4.305434708320972, 0.4025289733419869, 0.6453459482178572),
+    )
+)
+START3 = JointConfig(-0.6713126613360565, 0.6626243775471496, -1.1292211271304076)
+GOAL3 = JointConfig(-0.6508645475049941, 0.5553199470068204, -0.6276833876198247)
+Q2_3 = (-1.8403530246247166, -0.6987189879069875)
+
+
+def test_refine_plans_limits_that_narrow_the_bounds_past_the_request() -> None:
+    limits = Limits(q2=Q2_3, keep_out_radius=1.4269824538485631)
+
+    def plan(refine: bool) -> solver.PlanResult:
+        return solver.plan(
+            START3, GOAL3, system=SYSTEM3, duration=12.506421524466624, method=solver.Method.THREE_STEP,
+            objective=Objective.MIN_TORQUE_SQUARED, limits=limits, refine=refine,
+        )  # fmt: skip
+
+    plain = plan(False)
+    assert plain.status is PlanStatus.LIMITS_INFEASIBLE and "narrow the tight bounds" in plain.message
+    result = plan(True)
+    plan3 = ok_plan(result)
+    assert result.refinement is not None and result.refinement.converged
+    assert plan3.method is solver.Method.THREE_STEP
+    assert [seg.kind for seg in plan3.trajectory.segments] == [solver.SegmentKind.COLLOCATION]
+    assert "refined from the plan without limits" in result.message
+    m = plan3.trajectory.evaluate(np.linspace(0.0, plan3.duration, 20001))
+    q2 = m.theta2 - m.theta1
+    assert Q2_3[0] <= float(np.min(q2)) and float(np.max(q2)) <= Q2_3[1]
+    (_, b1, b2) = SYSTEM3.bodies
+    l1, l2 = b1.l + b1.r, b2.l + b2.r  # the end effector's distance from the base CM (joint 1 is there)
+    reach = np.hypot(
+        l1 * np.cos(m.theta1) + l2 * np.cos(m.theta2), l1 * np.sin(m.theta1) + l2 * np.sin(m.theta2)
+    )
+    assert min(l1, float(np.min(reach))) >= 1.4269824538485631
+    ends = plan3.trajectory.evaluate(np.array([0.0, plan3.duration]))
+    for name, want in (("theta0", (START3.theta0, GOAL3.theta0)), ("theta1", (START3.theta1, GOAL3.theta1)),
+                       ("theta2", (START3.theta2, GOAL3.theta2))):  # fmt: skip
+        assert np.max(np.abs(getattr(ends, name) - np.asarray(want))) <= 1e-9, name
