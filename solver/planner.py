@@ -15,6 +15,7 @@ from typing import Any
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, base_rotation_bounds
 from solver.cycle_bounds import Attitude, CycleRange, check_max_sweep, window_target
+from solver.cycle_window import window_cycles
 from solver.cycles import plan_multi_step, plan_orientation, refine_intervals, refined_multi_step
 from solver.errors import InputError
 from solver.families import FamilyShape, PaperFamily, build_family_plan, optimise_family
@@ -120,7 +121,7 @@ class PlanningProblem:
         if expired(deadline):
             return _timeout(bounds)
         if cycles:
-            result = self._check_limits(self._multi_step(start, goal, bounds))
+            result = self._multi_step(start, goal, bounds)
         else:
             result = self._polynomial(start, goal, bounds)
         if not self.refine or result.status is PlanStatus.LIMITS_INFEASIBLE or not result.success:
@@ -187,23 +188,20 @@ class PlanningProblem:
         return replace(self, start=start, goal=goal, method=method).solve()
 
     def _multi_step(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
-        """The multi-cycle manoeuvre; with a θ0_fin window, to the window's point nearest the reach."""
-        target = goal.theta0
+        """The multi-cycle manoeuvre, its limits checked; with a θ0_fin window, to the window's point
+        nearest the reach, else to other attitudes of the window (:mod:`solver.cycle_window`)."""
         rng = CycleRange.for_limits(self.system, start, self.limits, self.max_sweep)
-        if self.goal_attitude is not None:
-            w = self.goal_attitude
-            target = window_target(w.lo, w.hi, start, goal, self.system, rng)
-        return plan_multi_step(
-            self.system,
-            start,
-            JointConfig(target, goal.theta1, goal.theta2),
-            bounds,
-            rng=rng,
-            objective=self.objective,
-            limits=self.limits,
-            duration=self.duration,
-            samples=self.samples,
-        )
+
+        def to(theta0: float) -> PlanResult:
+            return self._check_limits(plan_multi_step(
+                self.system, start, JointConfig(theta0, goal.theta1, goal.theta2), bounds, rng=rng,
+                objective=self.objective, limits=self.limits, duration=self.duration, samples=self.samples,
+            ))  # fmt: skip
+
+        if (w := self.goal_attitude) is None:
+            return to(goal.theta0)
+        target = window_target(w.lo, w.hi, start, goal, self.system, rng)
+        return window_cycles(to, w.lo, w.hi, target, self.settings.deadline)
 
     def _polynomial(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
         """The polynomial plan: one smooth step if one exists (unless three steps are asked for),
