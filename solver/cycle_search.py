@@ -23,7 +23,7 @@ from scipy.optimize import minimize_scalar
 
 from solver.cycle_bounds import CycleCapacity, least_cycles
 from solver.joint_limits import LIMIT_TOL
-from solver.objectives import criterion
+from solver.objectives import criterion, penalised
 from solver.problem import Limits, Objective
 from solver.segments import PEAK_GRID, LockedElbowSegment, Segment, peak_of
 from solver.three_step import StepStats, q1_excess
@@ -165,7 +165,8 @@ def _best_for(
             return (math.inf, math.inf)
         miss = q1_excess(steps, q1)
         stats = [step_stats(s, cache, SEARCH_GRID) for s in steps]
-        cost = rule.step_cost(stats, rule.split(stats, spec.duration, spec.limits), spec.limits)
+        durations = rule.split(stats, spec.duration, spec.limits)
+        cost = penalised(rule.step_cost(stats, durations, spec.limits), stats, durations, spec.limits)
         return (miss if miss > LIMIT_TOL else 0.0, cost)
 
     best: Choice | None = None

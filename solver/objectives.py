@@ -20,12 +20,14 @@ from typing import Any, Protocol
 from solver.problem import Limits, Objective
 
 __all__ = [
+    "LIMIT_PENALTY",
     "Criterion",
     "NlpRefs",
     "StepPeaks",
     "bounded_split",
     "criterion",
     "least_durations",
+    "penalised",
     "split_durations",
 ]
 
@@ -111,6 +113,19 @@ def bounded_split(weights: Sequence[float], total: float, least: Sequence[float]
             return out
         for i in short:
             held[i] = True
+
+
+#: How many times a split that breaks the torque or rate limits costs more than it would: the cycles'
+#: search (remainder and order, :mod:`solver.cycle_search`) prefers steps whose split keeps them.
+LIMIT_PENALTY = 1e6
+
+
+def penalised(cost: float, stats: Sequence[StepPeaks], durations: Sequence[float], limits: Limits) -> float:
+    """``cost`` of steps flown in ``durations``, times :data:`LIMIT_PENALTY` (and their overrun) when a
+    step is shorter than its least duration under the limits (:func:`least_durations`; 1e-7 relative)."""
+    least = least_durations(stats, limits)
+    over = max((lo / d - 1.0 for lo, d in zip(least, durations, strict=True) if d > 0.0), default=0.0)
+    return cost if over <= 1e-7 else cost * LIMIT_PENALTY * (1.0 + over)
 
 
 def _squares(values: Sequence[Any]) -> tuple[Any, Any]:

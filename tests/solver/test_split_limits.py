@@ -107,3 +107,32 @@ def test_a_split_that_no_limit_binds_is_the_objectives_own() -> None:
     assert [s.duration for s in kept.plan.trajectory.segments] == [
         s.duration for s in free.plan.trajectory.segments
     ]
+
+
+def test_the_cycles_remainder_is_searched_among_splits_that_keep_the_rate_limits() -> None:
+    """A random system of that QA run, min peak torque, one cycle: the remainder sweep of the least peak
+    lay just where no split of its steps keeps the joint-rate limits any more (their least durations
+    4e-3 s over the total), so the plan broke |q̇1| by 34%; the search now prices such splits out."""
+    system = System(
+        (
+            Body(607.3123155333572, 168.26952097074007, 0.3591250089271403, 0.0),
+            Body(71.9949075645995, 3.0093571899140223, 0.8516853755334417, 0.7202789595260684),
+            Body(35.973890444117785, 1.3727819593309438, 0.41609338190102263, 0.6916190574916774),
+        )
+    )
+    start = JointConfig(-1.1664860037561375, -0.34543515985397644, 1.4216456616608368)
+    goal = JointConfig(-0.4265949026764977, -1.6185746510906076, 0.6546674307171336)
+    limits = Limits(
+        joint_rate=(0.29587933774942005, 0.4225295991874723), q2=(1.7292512836449985, 2.4277887267062073)
+    )
+    result = solver.plan(
+        start, goal, system=system, duration=23.40072659327602, method=Method.MULTI_STEP, limits=limits
+    )
+    assert result.success and result.plan is not None, result.message
+    assert result.plan.cycles == 1
+    _keeps(result.plan, limits)
+    m = result.plan.trajectory.evaluate(np.linspace(0.0, result.plan.duration, 20001))
+    q2 = m.theta2 - m.theta1
+    assert limits.q2 is not None
+    assert limits.q2[0] - 1e-9 <= float(np.min(q2)) and float(np.max(q2)) <= limits.q2[1] + 1e-9
+    assert abs(float(m.theta0[-1]) - goal.theta0) <= 1e-9
