@@ -120,10 +120,9 @@ class PlanningProblem:
         deadline = self.settings.deadline
         if expired(deadline):
             return _timeout(bounds)
-        if cycles:
-            result = self._multi_step(start, goal, bounds)
-        else:
-            result = self._polynomial(start, goal, bounds)
+        result = self._multi_step(start, goal, bounds) if cycles else self._polynomial(start, goal, bounds)
+        if self.refine and refusal is not None and not result.success:  # no cycles: refine past the limits
+            result = refusal if refusal.status is PlanStatus.LIMITS_INFEASIBLE else result
         if not self.refine or result.status is PlanStatus.LIMITS_INFEASIBLE or not result.success:
             return self._refined_past_limits(result, start, goal, bounds)
         return self._refined(result, start, goal, bounds)

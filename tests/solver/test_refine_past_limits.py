@@ -108,3 +108,32 @@ def test_refine_plans_limits_that_narrow_the_bounds_past_the_request() -> None:
     for name, want in (("theta0", (START3.theta0, GOAL3.theta0)), ("theta1", (START3.theta1, GOAL3.theta1)),
                        ("theta2", (START3.theta2, GOAL3.theta2))):  # fmt: skip
         assert np.max(np.abs(getattr(ends, name) - np.asarray(want))) <= 1e-9, name
+
+
+def test_auto_refines_past_limits_that_narrow_the_bounds_where_cycles_cannot_help() -> None:
+    """QA round 3, Table 1: the q2 range narrows the tight bounds past the request; ``auto`` tried the
+    cycles (whose final approach would turn θ1 by −189.9° > max_sweep) and refused, while the same
+    request with ``method: three_step`` is refined from the plan without limits into one that keeps
+    them: ``auto`` now does the same."""
+    start = JointConfig(-1.799318360951398, 0.3717837210154724, 3.1171415046202653)
+    goal = JointConfig(-0.4868987164357279, -2.942005831612328, -2.3346344253996913)
+    q2 = (0.5616947159438929, 2.759938047712802)
+    rate = (0.602667151136, 0.612653984256874)
+    limits = Limits(joint_rate=rate, q2=q2)
+    result = solver.plan(
+        start, goal, duration=26.823537748990677, objective=Objective.MIN_TORQUE_SQUARED, limits=limits,
+        refine=True,
+    )  # fmt: skip
+    plan = ok_plan(result)
+    assert result.refinement is not None and result.refinement.converged
+    assert [seg.kind for seg in plan.trajectory.segments] == [solver.SegmentKind.COLLOCATION]
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
+    q2_path = m.theta2 - m.theta1
+    assert q2[0] <= float(np.min(q2_path)) and float(np.max(q2_path)) <= q2[1]
+    assert float(np.max(np.abs(m.d_q1))) <= rate[0] * (1 + 1e-6)
+    assert float(np.max(np.abs(m.d_q2))) <= rate[1] * (1 + 1e-6)
+    for name, want in (("theta0", goal.theta0), ("theta1", goal.theta1), ("theta2", goal.theta2)):
+        assert abs(float(getattr(m, name)[-1]) - want) <= 1e-9, name
+    plain = solver.plan(start, goal, duration=26.823537748990677, objective=Objective.MIN_TORQUE_SQUARED,
+                        limits=limits)  # fmt: skip
+    assert plain.status is PlanStatus.OUTSIDE_BOUNDS and "cycles cannot help" in plain.message
