@@ -183,7 +183,8 @@ class PlanRequest(CycleOptions):
         description="Polish the polynomial plan by direct collocation of the free-floating dynamics "
         "(objective min_torque_squared only); the certificate is then the momentum residual, not exact. "
         "The collocation imposes the limits itself: when the polynomial plan breaks them (or they narrow "
-        "the tight bounds past the request), it starts from the plan without limits.",
+        "the tight bounds past the request, or the solver gives up under them), it starts from the plan "
+        "without limits.",
     )
 
     @model_validator(mode="after")

@@ -9,7 +9,11 @@ from solver.model import System
 from solver.problem import Limits
 from solver.result import PlanResult, PlanStatus
 
-__all__ = ["enforce_limits"]
+__all__ = ["REFINABLE", "enforce_limits"]
+
+#: The refusals under limits that ``refine`` answers by refining from the plan without them (the
+#: collocation imposes them): the plan breaks them or they narrow the bounds, or the solver gave up.
+REFINABLE = frozenset({PlanStatus.LIMITS_INFEASIBLE, PlanStatus.SOLVER_FAILED})
 
 
 def enforce_limits(system: System, limits: Limits, result: PlanResult) -> PlanResult:

@@ -25,7 +25,7 @@ from solver.kinematics import Configuration, JointConfig, resolve_endpoints
 from solver.model import System
 from solver.nlp import expired
 from solver.optimise import optimise_single_step
-from solver.plan_limits import enforce_limits
+from solver.plan_limits import REFINABLE, enforce_limits
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.refine import RefineSettings, build_refined_plan
 from solver.refine import refine as refine_trajectory
@@ -162,10 +162,10 @@ class PlanningProblem:
     def _refined_past_limits(
         self, refusal: PlanResult, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
     ) -> PlanResult:
-        """``refine`` where the plan breaks the limits or they narrow the bounds (``refusal``; any result
-        but LIMITS_INFEASIBLE is returned as it is): the collocation, which imposes them, starts from the
-        plan without limits; its plan if it passes the dense limit check, else ``refusal``, saying so."""
-        if not self.refine or refusal.status is not PlanStatus.LIMITS_INFEASIBLE:
+        """``refine`` where the plan breaks the limits, they narrow the bounds or the solver gave up under
+        them (``refusal``, :data:`REFINABLE`; any other result is returned as it is): the collocation starts
+        from the plan without limits; its plan if it passes the dense limit check, else ``refusal``."""
+        if not self.refine or refusal.status not in REFINABLE or self.limits == Limits():
             return refusal
         loose = replace(self, start=start, goal=goal, limits=Limits(), refine=False).solve()
         if not loose.success or loose.plan is None:
@@ -174,7 +174,8 @@ class PlanningProblem:
         if out.status is PlanStatus.SOLVER_TIMEOUT:
             return out
         if out.refinement is not None and out.refinement.converged:
-            broke = f"the polynomial plan breaks them ({refusal.message})"
+            why = "breaks them" if refusal.status is PlanStatus.LIMITS_INFEASIBLE else "failed under them"
+            broke = f"the polynomial plan {why} ({refusal.message})"
             return replace(out, message=f"{out.message}; refined from the plan without limits: {broke}")
         reason = out.refinement.reason if out.refinement is not None else out.message
         note = f"; refine: the collocation from the plan without limits did not meet them either ({reason})"

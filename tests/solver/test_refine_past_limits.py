@@ -137,3 +137,35 @@ def test_auto_refines_past_limits_that_narrow_the_bounds_where_cycles_cannot_hel
     plain = solver.plan(start, goal, duration=26.823537748990677, objective=Objective.MIN_TORQUE_SQUARED,
                         limits=limits)  # fmt: skip
     assert plain.status is PlanStatus.OUTSIDE_BOUNDS and "cycles cannot help" in plain.message
+
+
+def test_refine_plans_where_the_solver_gives_up_under_the_limits() -> None:
+    """QA round 3, Table 1, ``single_step`` min ∫τ² with θ0_fin in a window and torque, rate and q1
+    limits: IPOPT gave up under them (``solver_failed``); the step refined from the plan without
+    limits keeps them all."""
+    start = JointConfig(1.030051923980431, -2.08584331650629, 0.38471517929450716)
+    goal = JointConfig(-0.4306080736214981, 0.14909386589367113, 1.0991460298552738)
+    window = solver.AttitudeWindow(-0.7600050385225734, math.inf)
+    torque, rate = (0.16715654931929924, 0.17069289310217087), (0.16551537224659407, 0.14308736984372467)
+    q1 = (-3.1354965679587234, 0.6233700672870428)
+    limits = Limits(torque=torque, joint_rate=rate, q1=q1)
+
+    def plan(refine: bool) -> solver.PlanResult:
+        return solver.plan(
+            start, goal, duration=49.80679752189786, objective=Objective.MIN_TORQUE_SQUARED, limits=limits,
+            method=solver.Method.SINGLE_STEP, goal_attitude=window, refine=refine,
+        )  # fmt: skip
+
+    assert plan(False).status is PlanStatus.SOLVER_FAILED
+    result = plan(True)
+    refined = ok_plan(result)
+    assert result.refinement is not None and result.refinement.converged
+    assert "the polynomial plan failed under them (the numerical solver failed" in result.message
+    m = refined.trajectory.evaluate(np.linspace(0.0, refined.duration, 20001))
+    assert window.lo <= float(m.theta0[-1])
+    q1_path = m.theta1 - m.theta0
+    assert q1[0] <= float(np.min(q1_path)) and float(np.max(q1_path)) <= q1[1]
+    for values, limit in ((m.tau1, torque[0]), (m.tau2, torque[1]), (m.d_q1, rate[0]), (m.d_q2, rate[1])):
+        assert float(np.max(np.abs(values))) <= limit * (1 + 1e-6)
+    for name, want in (("theta1", goal.theta1), ("theta2", goal.theta2), ("theta0", refined.goal.theta0)):
+        assert abs(float(getattr(m, name)[-1]) - want) <= 1e-9, name
