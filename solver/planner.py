@@ -29,7 +29,7 @@ from solver.plan_limits import REFINABLE, enforce_limits
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.refine import RefineSettings, build_refined_plan
 from solver.refine import refine as refine_trajectory
-from solver.result import Method, PlanResult, PlanStatus, Refinement
+from solver.result import Method, PlanResult, PlanStatus, Refinement, timed_out
 from solver.segments import Trajectory
 from solver.single_step import SingleStepProblem
 from solver.three_step import plan_three_step_optimised
@@ -44,12 +44,10 @@ class PlanningProblem:
 
     ``u_degree`` (4..8) and ``w_extra`` (0..4) choose a richer polynomial family for the single step
     (4, 0 is the paper's); ``refine`` (``min_torque_squared`` only) polishes the polynomial plan by
-    direct collocation of the free-floating dynamics (:mod:`solver.refine`).
-
-    ``refine_settings`` sets the collocation's mesh and certificate tolerances (default: the solver
-    settings' iteration and time limits). A refinement that fails leaves the polynomial plan, with
-    ``PlanResult.refinement`` saying why. Where the polynomial plan breaks the limits, the refinement
-    (which imposes them) starts from the plan without limits.
+    direct collocation of the free-floating dynamics (:mod:`solver.refine`), with ``refine_settings``
+    (default: the solver settings' iteration and time limits). A refinement that fails leaves the
+    polynomial plan, ``PlanResult.refinement`` saying why; where the polynomial plan breaks the limits,
+    the refinement (which imposes them) starts from the plan without limits.
 
     ``goal_attitude`` None asks for the goal's θ0 exactly; an :class:`AttitudeWindow` leaves θ0_fin free
     within it (the goal's θ0 is then ignored). ``b4`` is needed by, and only used with,
@@ -57,7 +55,8 @@ class PlanningProblem:
     result says the shortest). ``samples`` instants are returned.
 
     ``allow_cycles`` lets ``auto`` plan a multi-cycle manoeuvre (:mod:`solver.cycles`) for a request
-    outside the tight bounds (False: refuse it, as before); ``method`` MULTI_STEP forces one.
+    outside the tight bounds, or whose one and three steps break the limits (False: refuse it, as
+    before); ``method`` MULTI_STEP forces one.
     ``max_sweep`` [rad] caps θ1's travel in any one step of it. ``attitude`` ORIENTATION lets θ0_fin be
     the goal's θ0 plus any multiple of 2π (the cheapest is planned).
     """
@@ -119,7 +118,7 @@ class PlanningProblem:
             return replace(refusal, message=refusal.message + note)
         deadline = self.settings.deadline
         if expired(deadline):
-            return _timeout(bounds)
+            return timed_out(bounds)
         result = self._multi_step(start, goal, bounds) if cycles else self._polynomial(start, goal, bounds)
         if self.refine and refusal is not None and not result.success:  # no cycles: refine past the limits
             result = refusal if refusal.status is PlanStatus.LIMITS_INFEASIBLE else result
@@ -135,7 +134,7 @@ class PlanningProblem:
         assert result.plan is not None
         deadline = self.settings.deadline
         if expired(deadline):
-            return _timeout(bounds)
+            return timed_out(bounds)
         default = RefineSettings(
             intervals=refine_intervals(len(result.plan.trajectory.segments)),
             max_iter=self.settings.max_iter,
@@ -147,7 +146,7 @@ class PlanningProblem:
             settings=self.refine_settings if self.refine_settings is not None else default,
         )  # fmt: skip
         if refined.status is PlanStatus.SOLVER_TIMEOUT and expired(deadline):
-            return _timeout(bounds)
+            return timed_out(bounds)
         plan = self._check_limits(
             build_refined_plan(refined, start, goal, self.samples, bounds, method=result.plan.method)
         )
@@ -177,6 +176,8 @@ class PlanningProblem:
             why = "breaks them" if refusal.status is PlanStatus.LIMITS_INFEASIBLE else "failed under them"
             broke = f"the polynomial plan {why} ({refusal.message})"
             return replace(out, message=f"{out.message}; refined from the plan without limits: {broke}")
+        if self._cycles_after() and (cycled := self._multi_step(start, goal, bounds)).success:
+            return self._refined(cycled, start, goal, bounds)  # cycles keep them: refined if that may be
         reason = out.refinement.reason if out.refinement is not None else out.message
         note = f"; refine: the collocation from the plan without limits did not meet them either ({reason})"
         return replace(refusal, message=refusal.message + note, refinement=out.refinement)
@@ -205,7 +206,7 @@ class PlanningProblem:
 
     def _polynomial(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
         """The polynomial plan: one smooth step if one exists (unless three steps are asked for),
-        else the three-step manoeuvre."""
+        else the three-step manoeuvre; for ``auto``, cycles where three steps break the limits."""
         single: PlanResult | None = None
         if self.method is not Method.THREE_STEP:
             single = self._single_step(start, goal, bounds)
@@ -214,7 +215,7 @@ class PlanningProblem:
             if single.status is PlanStatus.SOLVER_TIMEOUT:
                 return single
             if expired(self.settings.deadline):
-                return _timeout(bounds)
+                return timed_out(bounds)
         common = self._common()
         three = self._check_limits(
             plan_three_step_optimised(self.system, start, goal, bounds, samples=self.samples, **common)
@@ -223,7 +224,13 @@ class PlanningProblem:
             # the three steps choose their own b4: say that the given one was not flown, and why
             note = f"; the single step with b4 = {self.b4:g} was not planned ({single.message})"
             three = replace(three, message=three.message + note)
+        if three.status is PlanStatus.LIMITS_INFEASIBLE and self._cycles_after() and not self.refine:
+            three = cycled if (cycled := self._multi_step(start, goal, bounds)).success else three
         return three
+
+    def _cycles_after(self) -> bool:
+        """Whether ``auto`` plans cycles where one and three steps break the limits (not ``fixed_b4``)."""
+        return self.method is Method.AUTO and self.allow_cycles and self.objective is not Objective.FIXED_B4
 
     def _prefilter(
         self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
@@ -318,11 +325,6 @@ class PlanningProblem:
     def _check_limits(self, result: PlanResult) -> PlanResult:
         """:func:`~solver.plan_limits.enforce_limits` with this request's system and limits."""
         return enforce_limits(self.system, self.limits, result)
-
-
-def _timeout(bounds: BaseRotationBounds) -> PlanResult:
-    status = PlanStatus.SOLVER_TIMEOUT
-    return PlanResult(status, f"{status.message}: the request's deadline passed", bounds)
 
 
 def plan(

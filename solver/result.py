@@ -13,7 +13,7 @@ from solver.kinematics import JointConfig
 from solver.motion import Motion
 from solver.segments import Trajectory
 
-__all__ = ["Method", "Plan", "PlanResult", "PlanStatus", "Refinement", "SolverStats"]
+__all__ = ["Method", "Plan", "PlanResult", "PlanStatus", "Refinement", "SolverStats", "timed_out"]
 
 
 class PlanStatus(Enum):
@@ -159,3 +159,9 @@ class PlanResult:
     def success(self) -> bool:
         """True exactly when ``status`` is :attr:`PlanStatus.OK` (and then ``plan`` is set)."""
         return self.status is PlanStatus.OK and self.plan is not None
+
+
+def timed_out(bounds: BaseRotationBounds) -> PlanResult:
+    """The answer when the request's deadline passed (:attr:`PlanStatus.SOLVER_TIMEOUT`)."""
+    status = PlanStatus.SOLVER_TIMEOUT
+    return PlanResult(status, f"{status.message}: the request's deadline passed", bounds)
