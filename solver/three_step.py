@@ -28,7 +28,7 @@ from solver.certificate import Certificate
 from solver.joint_limits import LIMIT_TOL, XBand, x_band
 from solver.kinematics import JointConfig
 from solver.model import Coefficients, System
-from solver.objectives import criterion, split_durations
+from solver.objectives import criterion, penalised, split_durations
 from solver.problem import AttitudeWindow, Limits, Objective
 from solver.result import Method, Plan, PlanResult, PlanStatus
 from solver.segments import (
@@ -286,33 +286,37 @@ def plan_three_step_optimised(
         for edge in (lo, hi):  # the optimum may sit on the window's edge
             if cost(edge) < cost(theta):
                 theta = edge
-        if limits.q1 is not None:
-            theta = _keep_q1(theta, lo, hi, best_at, limits.q1)
+        if limits.q1 is not None or limits.torque is not None or limits.joint_rate is not None:
+            theta = _keep_limits(theta, lo, hi, best_at, limits)
     g = JointConfig(theta, goal.theta1, goal.theta2)
     man, durations, _ = best_three_step(system, start, g, bounds, duration, objective, limits)
     return build_three_step(man, durations, samples, bounds)
 
 
-#: Attitudes of a θ0_fin window scanned for one whose manoeuvre keeps the q1 range.
+#: Attitudes of a θ0_fin window scanned for one whose manoeuvre keeps the q1 range and whose time split
+#: keeps the torque and rate limits.
 Q1_SCAN = 41
 
 
-def _keep_q1(
+def _keep_limits(
     theta: float,
     lo: float,
     hi: float,
     best_at: Callable[[float], tuple[ThreeStepManoeuvre, list[float], float]],
-    q1_range: tuple[float, float],
+    limits: Limits,
 ) -> float:
-    """``theta`` if its manoeuvre keeps ``q1_range``; else, of :data:`Q1_SCAN` attitudes in [lo, hi], the
-    cheapest that keeps it, or the one that misses it least."""
+    """``theta`` if its manoeuvre keeps the q1 range and its split the torque and rate limits (no step
+    shorter than its least duration, :func:`~solver.objectives.penalised`); else, of :data:`Q1_SCAN`
+    attitudes in [lo, hi], the cheapest that keeps them, or the one that misses q1 least (the split's
+    limits next)."""
 
-    def key(t: float) -> tuple[float, float]:
-        man, _, value = best_at(t)
-        miss = q1_excess(man.unit_steps, q1_range)
-        return (miss if miss > LIMIT_TOL else 0.0, value)
+    def key(t: float) -> tuple[float, bool, float]:
+        man, durations, value = best_at(t)
+        miss = q1_excess(man.unit_steps, limits.q1) if limits.q1 is not None else 0.0
+        broken = penalised(value, man.stats, durations, limits) != value
+        return (miss if miss > LIMIT_TOL else 0.0, broken, value)
 
-    if key(theta)[0] == 0.0:
+    if key(theta)[:2] == (0.0, False):
         return theta
     return min((float(t) for t in np.linspace(lo, hi, Q1_SCAN)), key=key)
 

@@ -136,3 +136,32 @@ def test_the_cycles_remainder_is_searched_among_splits_that_keep_the_rate_limits
     assert limits.q2 is not None
     assert limits.q2[0] - 1e-9 <= float(np.min(q2)) and float(np.max(q2)) <= limits.q2[1] + 1e-9
     assert abs(float(m.theta0[-1]) - goal.theta0) <= 1e-9
+
+
+def test_three_steps_into_a_window_choose_an_attitude_whose_split_keeps_the_torque_limits() -> None:
+    """Table 1, min ∫τ², θ0_fin in a window with torque, q2 and keep-out limits: the ∫τ²-best attitude
+    of the window needs steps whose least durations under the torque limit exceed the total, so its plan
+    broke |τ2| by 47%; the window's edge (where the min-peak plan sits) keeps every limit."""
+    start = JointConfig(3.0570821848652328, 0.5098186091810115, -2.4374499676133445)
+    goal = JointConfig(2.2988104765062127, 2.1030992012659864, -0.001205947119502948)
+    window = solver.AttitudeWindow(2.287477436055171, 2.4014743272080246)
+    limits = Limits(
+        torque=(0.6443172876601089, 0.3457711014661132),
+        q2=(-3.1292047136619, -1.9223690115179453),
+        keep_out_radius=0.193824451114274,
+    )
+    result = solver.plan(
+        start, goal, duration=36.204958025385736, objective=Objective.MIN_TORQUE_SQUARED,
+        method=Method.THREE_STEP, limits=limits, goal_attitude=window,
+    )  # fmt: skip
+    assert result.success and result.plan is not None, result.message
+    _keeps(result.plan, limits)
+    m = result.plan.trajectory.evaluate(np.linspace(0.0, result.plan.duration, 20001))
+    assert window.lo <= float(m.theta0[-1]) <= window.hi
+    q2 = m.theta2 - m.theta1
+    assert (
+        limits.q2 is not None
+        and limits.q2[0] - 1e-9 <= float(np.min(q2)) <= float(np.max(q2)) <= limits.q2[1] + 1e-9
+    )
+    for name, want in (("theta1", goal.theta1), ("theta2", goal.theta2)):
+        assert abs(float(getattr(m, name)[-1]) - want) <= 1e-9, name
