@@ -30,7 +30,7 @@ from solver.three_step import StepStats, q1_excess
 
 FloatArray = npt.NDArray[np.float64]
 
-__all__ = ["SEARCH_GRID", "Choice", "SearchSpec", "best_choice", "minimise", "step_stats"]
+__all__ = ["SEARCH_GRID", "Choice", "SearchSpec", "best_choice", "minimise", "split_breaks", "step_stats"]
 
 #: Instants per step while searching the remainder sweep (peaks refined by a parabola, error O(h⁴)); the
 #: chosen manoeuvre's durations use :data:`~solver.segments.PEAK_GRID`.
@@ -109,7 +109,8 @@ class Choice:
 class SearchSpec:
     """What the search needs besides the builder: the cycles' capacity, the path-dependent rotation
     ``excess`` and the arm's ``delta_theta1`` [rad], the objective, limits and duration, the most
-    cycles a plan may hold."""
+    cycles a plan may hold; ``penalise``: price out the splits that break the torque or rate limits
+    (:func:`~solver.objectives.penalised`; the search again where the plain one's choice breaks them)."""
 
     cap: CycleCapacity
     excess: float
@@ -118,6 +119,7 @@ class SearchSpec:
     limits: Limits
     duration: float
     max_count: int
+    penalise: bool = False
 
 
 def best_choice(
@@ -166,7 +168,8 @@ def _best_for(
         miss = q1_excess(steps, q1)
         stats = [step_stats(s, cache, SEARCH_GRID) for s in steps]
         durations = rule.split(stats, spec.duration, spec.limits)
-        cost = penalised(rule.step_cost(stats, durations, spec.limits), stats, durations, spec.limits)
+        cost = rule.step_cost(stats, durations, spec.limits)
+        cost = penalised(cost, stats, durations, spec.limits) if spec.penalise else cost
         return (miss if miss > LIMIT_TOL else 0.0, cost)
 
     best: Choice | None = None
@@ -204,3 +207,18 @@ Score = Callable[[float, bool], tuple[float, float]]
 
 def _cost_of(score: Score, plus_first: bool, remainder: float) -> float:
     return score(remainder, plus_first)[1]
+
+
+def split_breaks(
+    build: Builder, choice: Choice, spec: SearchSpec, cache: dict[tuple[object, ...], StepStats]
+) -> bool:
+    """Whether the time split of ``choice``'s steps breaks the torque or rate limits (some step shorter
+    than its least duration under them)."""
+    steps = build(choice.sweeps, choice.plus_first)
+    if steps is None:
+        return False
+    rule = criterion(spec.objective)
+    stats = [step_stats(s, cache, SEARCH_GRID) for s in steps]
+    durations = rule.split(stats, spec.duration, spec.limits)
+    cost = rule.step_cost(stats, durations, spec.limits)
+    return penalised(cost, stats, durations, spec.limits) != cost

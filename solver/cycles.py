@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from solver.bounds import BaseRotationBounds
 from solver.certificate import Certificate
 from solver.cycle_bounds import CycleRange, cycle_capacity, least_cycles, orientation_targets
-from solver.cycle_search import SearchSpec, best_choice, step_stats
+from solver.cycle_search import SearchSpec, best_choice, split_breaks, step_stats
 from solver.kinematics import JointConfig
 from solver.model import System
 from solver.objectives import criterion
@@ -204,6 +204,8 @@ def plan_multi_step(
 
     spec = SearchSpec(cap, excess, d1, objective, limits, duration, MAX_CYCLES)
     choice = best_choice(build, spec, n, cache)
+    if split_breaks(build, choice, spec, cache):  # again, splits that break the limits priced out
+        choice = best_choice(build, dataclasses.replace(spec, penalise=True), n, cache)
     design = design_cycles(system, start, goal, choice.sweeps, rng, choice.plus_first)
     if design is None or abs(design.theta0_end - goal.theta0) > REACH_TOL * max(1.0, abs(goal.theta0)):
         return PlanResult(PlanStatus.SOLVER_FAILED, "the multi-cycle manoeuvre misses the goal", bounds)

@@ -204,7 +204,8 @@ def best_three_step(
     """The q2* sign and time split of least cost for the goal's θ0: (manoeuvre, durations, cost).
 
     With ``limits``, cos q2* lies in their x band and q2* on the q2 range's branch; among the q2* signs,
-    one that keeps the q1 range comes first (then the cost), else the one that misses it least."""
+    one that keeps the q1 range comes first (then one whose split keeps the torque and rate limits, then
+    the cost), else the one that misses it least."""
     limits = limits or Limits()
     c_star = 1.0
     if abs(bounds.delta_theta1) <= ROTATION_TOL:
@@ -212,15 +213,16 @@ def best_three_step(
     else:
         c_star = cos_q2_star(system, start, goal, bounds, x_band(system, limits))
         cands = q2_star_candidates(start, goal, c_star, limits.q2)
-    best: tuple[float, float, ThreeStepManoeuvre, list[float]] | None = None
+    best: tuple[float, bool, float, ThreeStepManoeuvre, list[float]] | None = None
     for q2_star in cands:
         man = ThreeStepManoeuvre(system, start, goal, q2_star)
         miss = q1_excess(man.unit_steps, limits.q1)
         miss = miss if miss > LIMIT_TOL else 0.0
         durations = man.durations(objective, duration, limits)
         value = man.cost(objective, durations, limits)
-        if best is None or (miss, value) < (best[0], best[1]):
-            best = (miss, value, man, durations)
+        broken = penalised(value, man.stats, durations, limits) != value  # its split breaks τ or q̇ limits
+        if best is None or (miss, broken, value) < best[:3]:
+            best = (miss, broken, value, man, durations)
     assert best is not None
     if limits.q1 is not None and best[0] > 0.0 and abs(bounds.delta_theta1) > ROTATION_TOL:
         splits = []
@@ -235,9 +237,10 @@ def best_three_step(
             man = ThreeStepManoeuvre(system, start, goal, held[0], steps)
             durations = man.durations(objective, duration, limits)
             value = man.cost(objective, durations, limits)
-            if (miss, value) < (best[0], best[1]):
-                best = (miss, value, man, durations)
-    return best[2], best[3], best[1]
+            broken = penalised(value, man.stats, durations, limits) != value
+            if (miss, broken, value) < best[:3]:
+                best = (miss, broken, value, man, durations)
+    return best[3], best[4], best[2]
 
 
 def plan_three_step_optimised(

@@ -165,3 +165,29 @@ def test_three_steps_into_a_window_choose_an_attitude_whose_split_keeps_the_torq
     )
     for name, want in (("theta1", goal.theta1), ("theta2", goal.theta2)):
         assert abs(float(getattr(m, name)[-1]) - want) <= 1e-9, name
+
+
+@pytest.mark.parametrize(
+    ("objective", "method", "b4"),
+    [
+        (Objective.MIN_PEAK_TORQUE, Method.THREE_STEP, None),
+        (Objective.FIXED_B4, Method.AUTO, -1.1701299798859623),
+    ],
+)
+def test_three_steps_choose_the_q2_star_sign_whose_split_keeps_the_rate_limits(
+    objective: Objective, method: Method, b4: float | None
+) -> None:
+    """Table 1 with joint-rate and keep-out limits (a QA round 3 request; ``fixed_b4``: its b4 breaks
+    |x| <= 1, so ``auto`` plans three steps): the sign of q2* with the least peak needs steps whose least
+    durations under the rate limits exceed the total (|q̇1| 5.61 > 3.76 rad/s); the other sign keeps
+    them."""
+    start = JointConfig(-1.0313456612641443, 1.5481236878527342, -1.2779032420645997)
+    goal = JointConfig(3.587955110959195, -3.0841385483352406, -3.839497283647976)
+    limits = Limits(joint_rate=(3.7640130393656066, 4.03843601267315), keep_out_radius=0.3139437370869134)
+    result = solver.plan(
+        start, goal, duration=5.912337646991734, objective=objective, method=method, b4=b4, limits=limits
+    )
+    assert result.success and result.plan is not None, result.message
+    assert result.plan.method is Method.THREE_STEP
+    _keeps(result.plan, limits)
+    assert abs(result.plan.goal.theta0 - goal.theta0) <= 1e-9
