@@ -4,6 +4,7 @@ so it starts from the plan without limits)."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
@@ -11,22 +12,16 @@ from solver.bounds import BaseRotationBounds
 from solver.cycles import refine_intervals, refined_multi_step
 from solver.kinematics import JointConfig
 from solver.nlp import expired
-from solver.plan_limits import enforce_limits
+from solver.plan_limits import REFINABLE, enforce_limits
 from solver.problem import Limits
 from solver.refine import RefineSettings, build_refined_plan
 from solver.refine import refine as refine_trajectory
-from solver.result import Method, PlanResult, PlanStatus, Refinement
+from solver.result import Method, PlanResult, PlanStatus, Refinement, timed_out
 
 if TYPE_CHECKING:
     from solver.planner import PlanningProblem
 
 __all__ = ["refine_past_limits", "refine_plan", "timed_out"]
-
-
-def timed_out(bounds: BaseRotationBounds) -> PlanResult:
-    """The answer when the request's deadline passed."""
-    status = PlanStatus.SOLVER_TIMEOUT
-    return PlanResult(status, f"{status.message}: the request's deadline passed", bounds)
 
 
 def refine_plan(
@@ -73,13 +68,17 @@ def refine_past_limits(
     start: JointConfig,
     goal: JointConfig,
     bounds: BaseRotationBounds,
+    cycles: Callable[[], PlanResult] | None = None,
 ) -> PlanResult:
-    """``refine`` where the polynomial plan breaks the limits (``refusal``, LIMITS_INFEASIBLE): the
-    collocation imposes them itself, so it starts from the plan without limits. Its plan when that
-    passes the dense limit check (the message then says what the polynomial plan broke); else
-    ``refusal``, its message saying why the refinement gave no plan; SOLVER_TIMEOUT when the deadline
-    passes."""
-    broke = _what_broke(refusal.message)
+    """``refine`` where the plan breaks the limits, they narrow the bounds or the solver gave up under
+    them (``refusal``, :data:`~solver.plan_limits.REFINABLE`; any other result, or a request without
+    ``refine`` or limits, is returned as it is): the collocation imposes the limits itself, so it starts
+    from the plan without limits. Its plan when that passes the dense limit check (the message then
+    says what the polynomial plan did); else, when ``cycles`` (the multi-cycle plan, for ``auto``) keeps
+    the limits, that plan refined if the refinement keeps them; else ``refusal``, its message saying why
+    the refinement gave no plan. SOLVER_TIMEOUT when the deadline passes."""
+    if not request.refine or refusal.status not in REFINABLE or request.limits == Limits():
+        return refusal
     loose = replace(request, start=start, goal=goal, limits=Limits(), refine=False).solve()
     if loose.status is PlanStatus.SOLVER_TIMEOUT:
         return timed_out(bounds)
@@ -92,11 +91,14 @@ def refine_past_limits(
     if out.status is PlanStatus.SOLVER_TIMEOUT:
         return out
     if out.refinement is not None and out.refinement.converged:
+        did = "breaks them" if refusal.status is PlanStatus.LIMITS_INFEASIBLE else "failed under them"
         note = (
             "; the refinement started from the plan without limits (the figures above compare with it), "
-            f"as the polynomial plan breaks them: {broke}"
+            f"as the polynomial plan {did}: {_what_broke(refusal.message)}"
         )
         return replace(out, message=out.message + note)
+    if cycles is not None and (cycled := cycles()).success:
+        return refine_plan(request, cycled, start, goal, bounds)  # cycles keep them: refined if that may be
     reason = _what_broke(out.refinement.reason) if out.refinement is not None else out.message
     note = f"; refine: the refinement from the plan without limits gave no plan within them ({reason})"
     return replace(refusal, message=refusal.message + note, refinement=out.refinement)

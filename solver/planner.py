@@ -10,11 +10,13 @@ when no single smooth step exists but the request is within the tight bounds.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 from solver.bounds import BOUND_TOL, BaseRotationBounds, base_rotation_bounds
 from solver.cycle_bounds import Attitude, CycleRange, check_max_sweep, window_target
+from solver.cycle_window import window_cycles
 from solver.cycles import plan_multi_step, plan_orientation
 from solver.errors import InputError
 from solver.families import FamilyShape, PaperFamily, build_family_plan, optimise_family
@@ -25,10 +27,10 @@ from solver.model import System
 from solver.nlp import expired
 from solver.optimise import optimise_single_step
 from solver.plan_limits import enforce_limits
-from solver.plan_refine import refine_past_limits, refine_plan, timed_out
+from solver.plan_refine import refine_past_limits, refine_plan
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.refine import RefineSettings
-from solver.result import Method, PlanResult, PlanStatus
+from solver.result import Method, PlanResult, PlanStatus, timed_out
 from solver.segments import Trajectory
 from solver.single_step import SingleStepProblem
 from solver.three_step import plan_three_step_optimised
@@ -43,12 +45,10 @@ class PlanningProblem:
 
     ``u_degree`` (4..8) and ``w_extra`` (0..4) choose a richer polynomial family for the single step
     (4, 0 is the paper's); ``refine`` (``min_torque_squared`` only) polishes the polynomial plan by
-    direct collocation of the free-floating dynamics (:mod:`solver.refine`).
-
-    ``refine_settings`` sets the collocation's mesh and certificate tolerances (default: the solver
-    settings' iteration and time limits). A refinement that fails leaves the polynomial plan, with
-    ``PlanResult.refinement`` saying why. Where the polynomial plan breaks the limits, the refinement
-    (which imposes them) starts from the plan without limits.
+    direct collocation of the free-floating dynamics (:mod:`solver.refine`), with ``refine_settings``
+    (default: the solver settings' iteration and time limits). A refinement that fails leaves the
+    polynomial plan, ``PlanResult.refinement`` saying why; where the polynomial plan breaks the limits,
+    the refinement (which imposes them) starts from the plan without limits.
 
     ``goal_attitude`` None asks for the goal's θ0 exactly; an :class:`AttitudeWindow` leaves θ0_fin free
     within it (the goal's θ0 is then ignored). ``b4`` is needed by, and only used with,
@@ -56,7 +56,8 @@ class PlanningProblem:
     result says the shortest). ``samples`` instants are returned.
 
     ``allow_cycles`` lets ``auto`` plan a multi-cycle manoeuvre (:mod:`solver.cycles`) for a request
-    outside the tight bounds (False: refuse it, as before); ``method`` MULTI_STEP forces one.
+    outside the tight bounds, or whose one and three steps break the limits (False: refuse it, as
+    before); ``method`` MULTI_STEP forces one.
     ``max_sweep`` [rad] caps θ1's travel in any one step of it. ``attitude`` ORIENTATION lets θ0_fin be
     the goal's θ0 plus any multiple of 2π (the cheapest is planned).
     """
@@ -111,22 +112,20 @@ class PlanningProblem:
         cycles = self.method is Method.MULTI_STEP or (
             refusal is not None and self.method is Method.AUTO and self.allow_cycles
         )
-        if refusal is not None and not cycles:
-            return refusal
+        if refusal is not None and not cycles:  # limits that narrow the bounds: the refinement may keep them
+            cycled = self._cycles_of(start, goal, bounds)
+            return refine_past_limits(self, refusal, start, goal, bounds, cycled)
         if refusal is not None and self.objective is Objective.FIXED_B4:
             note = "; cycles would reach it, but objective fixed_b4 plans the paper's single step only"
             return replace(refusal, message=refusal.message + note)
         deadline = self.settings.deadline
         if expired(deadline):
             return timed_out(bounds)
-        if cycles:
-            result = self._check_limits(self._multi_step(start, goal, bounds))
-        else:
-            result = self._polynomial(start, goal, bounds)
-        if self.refine and result.status is PlanStatus.LIMITS_INFEASIBLE:
-            return refine_past_limits(self, result, start, goal, bounds)
-        if not self.refine or not result.success or result.plan is None:
-            return result
+        result = self._multi_step(start, goal, bounds) if cycles else self._polynomial(start, goal, bounds)
+        if self.refine and refusal is not None and not result.success:  # no cycles: refine past the limits
+            result = refusal if refusal.status is PlanStatus.LIMITS_INFEASIBLE else result
+        if not self.refine or result.status is PlanStatus.LIMITS_INFEASIBLE or not result.success:
+            return refine_past_limits(self, result, start, goal, bounds, self._cycles_of(start, goal, bounds))
         return refine_plan(self, result, start, goal, bounds)
 
     def solve_for(self, theta0_final: float, method: Method) -> PlanResult:
@@ -136,27 +135,24 @@ class PlanningProblem:
         return replace(self, start=start, goal=goal, method=method).solve()
 
     def _multi_step(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
-        """The multi-cycle manoeuvre; with a θ0_fin window, to the window's point nearest the reach."""
-        target = goal.theta0
+        """The multi-cycle manoeuvre, its limits checked; with a θ0_fin window, to the window's point
+        nearest the reach, else to other attitudes of the window (:mod:`solver.cycle_window`)."""
         rng = CycleRange.for_limits(self.system, start, self.limits, self.max_sweep)
-        if self.goal_attitude is not None:
-            w = self.goal_attitude
-            target = window_target(w.lo, w.hi, start, goal, self.system, rng)
-        return plan_multi_step(
-            self.system,
-            start,
-            JointConfig(target, goal.theta1, goal.theta2),
-            bounds,
-            rng=rng,
-            objective=self.objective,
-            limits=self.limits,
-            duration=self.duration,
-            samples=self.samples,
-        )
+
+        def to(theta0: float) -> PlanResult:
+            return self._check_limits(plan_multi_step(
+                self.system, start, JointConfig(theta0, goal.theta1, goal.theta2), bounds, rng=rng,
+                objective=self.objective, limits=self.limits, duration=self.duration, samples=self.samples,
+            ))  # fmt: skip
+
+        if (w := self.goal_attitude) is None:
+            return to(goal.theta0)
+        target = window_target(w.lo, w.hi, start, goal, self.system, rng)
+        return window_cycles(to, w.lo, w.hi, target, self.settings.deadline)
 
     def _polynomial(self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds) -> PlanResult:
         """The polynomial plan: one smooth step if one exists (unless three steps are asked for),
-        else the three-step manoeuvre."""
+        else the three-step manoeuvre; for ``auto``, cycles where three steps break the limits."""
         single: PlanResult | None = None
         if self.method is not Method.THREE_STEP:
             single = self._single_step(start, goal, bounds)
@@ -174,7 +170,20 @@ class PlanningProblem:
             # the three steps choose their own b4: say that the given one was not flown, and why
             note = f"; the single step with b4 = {self.b4:g} was not planned ({single.message})"
             three = replace(three, message=three.message + note)
+        if three.status is PlanStatus.LIMITS_INFEASIBLE and self._cycles_after() and not self.refine:
+            three = cycled if (cycled := self._multi_step(start, goal, bounds)).success else three
         return three
+
+    def _cycles_after(self) -> bool:
+        """Whether ``auto`` plans cycles where one and three steps break the limits (not ``fixed_b4``)."""
+        return self.method is Method.AUTO and self.allow_cycles and self.objective is not Objective.FIXED_B4
+
+    def _cycles_of(
+        self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
+    ) -> Callable[[], PlanResult] | None:
+        """The multi-cycle plan as the last candidate of :func:`~solver.plan_refine.refine_past_limits`
+        (None where :meth:`_cycles_after` says no)."""
+        return (lambda: self._multi_step(start, goal, bounds)) if self._cycles_after() else None
 
     def _prefilter(
         self, start: JointConfig, goal: JointConfig, bounds: BaseRotationBounds
