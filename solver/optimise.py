@@ -325,8 +325,16 @@ def optimise_single_step(
     if key.q1_slots and not expired(settings.deadline):
         # the q1 rows' optimum must converge and keep every range (q2 and the disc exactly, q1 at its
         # refined extremes: what the planner's check at DENSE_SAMPLES instants samples): else the
-        # time-grid NLP answers (the rescue below knows no q1)
+        # bounded search (which keeps the q1 range too) answers where IPOPT gave up or the quadrature
+        # doubts its optimum, and the time-grid NLP otherwise or when that search finds nothing
         if gave_up or status is not PlanStatus.OK or not kept(z):
+            deadline = settings.deadline
+            rescued = None
+            if gave_up:
+                rescued = scalar_search(problem, objective, window, duration, limits, run.stats, deadline)
+            if rescued is not None:
+                b4, final, cert, stats = rescued
+                return OptimiseOutcome(PlanStatus.OK, "", b4, problem.goal.theta0, final, cert, stats)
             return optimise_single_step(
                 problem, objective=objective, window=window, theta_range=theta_range,
                 start_point=start_point, limits=limits, duration=duration, fixed_b4=fixed_b4,

@@ -167,3 +167,18 @@ def test_the_rescue_finds_a_narrow_window_of_a_rate_limit(monkeypatch: pytest.Mo
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
     assert max(float(np.max(np.abs(m.d_q1))), float(np.max(np.abs(m.d_q2)))) <= limit
     assert plan.effort <= _scan(lambda p: p.effort, limits) * (1.0 + 1e-6)
+
+
+def test_a_q1_range_gets_the_rescue_where_the_quadrature_doubts_the_optimum() -> None:
+    """min ∫τ² under q1 <= 1.05 rad (review of this session's commits): the q1 rows' optimum, which the
+    quadrature check doubts (a torque spike near the singular elbow), went to the time-grid NLP, which
+    answered b4 = 2.4027 near the interval's end with ∫τ² = 113; the bounded search keeps the q1 range
+    too and answers b4 = 2.716 with 15.7, no more than the test's best scanned b4 within the range."""
+    limits = Limits(q1=(-5.0, 1.05))
+    result = solver.plan(START, GOAL, system=make_system(UNIT), objective=Objective.MIN_TORQUE_SQUARED,
+                         limits=limits, method=Method.SINGLE_STEP)  # fmt: skip
+    plan = ok_plan(result)
+    assert result.solver.name == "bounded_scalar"
+    m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
+    assert float(np.max(m.theta1 - m.theta0)) <= 1.05 and float(np.min(m.theta1 - m.theta0)) >= -5.0
+    assert plan.effort <= _scan(lambda p: p.effort, limits) * (1.0 + 1e-6)
