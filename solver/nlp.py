@@ -63,8 +63,7 @@ TIME_LIMITS = frozenset({"Maximum_CpuTime_Exceeded", "Maximum_WallTime_Exceeded"
 LIMIT_SAFETY = 1e-3
 #: The status IPOPT reports when the deadline callback stopped it.
 DEADLINE_STOP = "User_Requested_Stop"
-#: IPOPT's ``bound_relax_factor`` (its default; not set here): it may leave a variable that much
-#: (times max(1, |bound|)) outside its bounds.
+#: IPOPT's default ``bound_relax_factor``: a variable may end that much (× max(1, |bound|)) outside.
 BOUND_RELAX = 1e-8
 
 
@@ -98,8 +97,7 @@ def coarse_options(options: Mapping[str, Any]) -> dict[str, Any]:
 NO_MIN_REFINEMENT: dict[str, Any] = {"ipopt.min_refinement_steps": 0}
 
 
-#: The constraint violation IPOPT may leave in the active-set NLPs (:mod:`solver.step_slots`): its
-#: default, 1e-4, is larger than the slots' tolerance on a peak.
+#: The constraint violation IPOPT may leave in the slot NLPs (its default, 1e-4, exceeds their tolerance).
 SLOT_VIOL_TOL = 1e-9
 
 
