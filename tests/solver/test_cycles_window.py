@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 import solver
-from solver import AttitudeWindow, JointConfig, Limits, Method, Objective, PlanStatus
+from solver import AttitudeWindow, JointConfig, Limits, Method, Objective
+from tests.solver.checks import ok_plan
 
 START = JointConfig(-0.7291424972474263, 1.3776518390771288, 2.058901636164714)
 GOAL = JointConfig(-1.5234996176695705, 3.0089736152861386, 3.8114668644983603)
@@ -28,9 +29,8 @@ def test_cycles_into_a_window_keep_a_q1_range_at_another_attitude_of_it() -> Non
         START, GOAL, duration=5.302690490724919, objective=Objective.MIN_TIME, method=Method.MULTI_STEP,
         limits=LIMITS, goal_attitude=WINDOW,
     )  # fmt: skip
-    assert result.status is PlanStatus.OK, result.message
-    plan = result.plan
-    assert plan is not None and plan.method is Method.MULTI_STEP
+    plan = ok_plan(result)
+    assert plan.method is Method.MULTI_STEP
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
     assert WINDOW.lo <= float(m.theta0[-1]) <= WINDOW.hi
     for name, want in (("theta1", GOAL.theta1), ("theta2", GOAL.theta2), ("theta0", plan.goal.theta0)):
@@ -64,9 +64,8 @@ def test_cycles_into_a_window_find_a_narrow_band_of_attitudes_near_the_target() 
         start, goal, system=system, duration=24.476012192870726, method=Method.MULTI_STEP, limits=limits,
         goal_attitude=window,
     )  # fmt: skip
-    assert result.status is PlanStatus.OK, result.message
-    plan = result.plan
-    assert plan is not None and plan.method is Method.MULTI_STEP
+    plan = ok_plan(result)
+    assert plan.method is Method.MULTI_STEP
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
     assert float(m.theta0[-1]) <= window.hi
     for name, want in (("theta1", goal.theta1), ("theta2", goal.theta2), ("theta0", plan.goal.theta0)):

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import solver
-from solver import Body, JointConfig, Limits, Method, Objective, PlanStatus, System
+from solver import Body, JointConfig, Limits, Method, Objective, System
+from tests.solver.checks import ok_plan
 
 SYSTEM = System(
     (
@@ -38,9 +39,8 @@ def test_a_doubted_torque_squared_optimum_that_keeps_the_limits_is_planned(
         START, GOAL, system=SYSTEM, duration=DURATION, objective=Objective.MIN_TORQUE_SQUARED,
         method=method, limits=limits,
     )  # fmt: skip
-    assert result.status is PlanStatus.OK, result.message
-    plan = result.plan
-    assert plan is not None and plan.method is Method.SINGLE_STEP
+    plan = ok_plan(result)
+    assert plan.method is Method.SINGLE_STEP
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
     assert float(np.max(np.abs(m.d_q1))) <= RATE[0] * (1 + 1e-6)
     assert float(np.max(np.abs(m.d_q2))) <= RATE[1] * (1 + 1e-6)

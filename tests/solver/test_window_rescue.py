@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import solver
-from solver import AttitudeWindow, Body, JointConfig, Limits, Method, Objective, PlanStatus, System
+from solver import AttitudeWindow, Body, JointConfig, Limits, Method, Objective, System
+from tests.solver.checks import ok_plan
 
 SYSTEM = System(
     (
@@ -35,9 +36,8 @@ def test_a_window_step_ipopt_gives_up_on_is_planned_at_an_attitude_of_the_window
         START, GOAL, system=SYSTEM, duration=6.17398200790265, objective=Objective.MIN_TIME,
         method=Method.SINGLE_STEP, limits=limits, goal_attitude=WINDOW,
     )  # fmt: skip
-    assert result.status is PlanStatus.OK, result.message
-    plan = result.plan
-    assert plan is not None and plan.method is Method.SINGLE_STEP
+    plan = ok_plan(result)
+    assert plan.method is Method.SINGLE_STEP
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
     assert WINDOW.lo <= float(m.theta0[-1]) <= WINDOW.hi
     assert abs(float(m.theta0[-1]) - plan.goal.theta0) <= 1e-9
