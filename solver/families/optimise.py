@@ -290,7 +290,8 @@ def optimise_family(
         return peak_grid(seg, key.peak_nodes, tref, rlim, key.rate_limits)
 
     def locked(z: FloatArray, p: list[float]) -> None:  # (grid cost, worst constraint) of z0 and z
-        checks["cost0"], checks["gmax0"] = (float(v) for v in nlp.check(z0, p))
+        # z0 with its epigraph above its terms: else those rows alone made the warm start "infeasible"
+        checks["cost0"], checks["gmax0"] = (float(v) for v in nlp.check(epigraph(list(z0), p), p))
         checks["cost"], checks["gmax"] = (float(v) for v in nlp.check(z, p))
 
     def certified(z: FloatArray) -> bool:

@@ -19,7 +19,17 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import solver
-from solver import InputError, Limits, Objective, PlanResult, PlanStatus, SingleStepProblem, resolve_endpoints
+from solver import (
+    InputError,
+    JointConfig,
+    Limits,
+    Method,
+    Objective,
+    PlanResult,
+    PlanStatus,
+    SingleStepProblem,
+    resolve_endpoints,
+)
 from solver.certificate import certify
 from solver.families import (
     U_DEGREES,
@@ -35,6 +45,7 @@ from solver.families import (
 from solver.model import Coefficients
 from solver.segments import SegmentKind, Trajectory
 from tests.paper_cases import CASES, TABLE1
+from tests.solver.checks import ok_plan
 from tests.solver.test_properties import SETTINGS
 
 DURATION = 10.0
@@ -535,3 +546,22 @@ def test_plan_holds_the_family_segment() -> None:
     traj = Trajectory((seg, seg, seg))
     m = traj.evaluate(np.array([seg.duration + 1.0]))
     assert m.theta1[0] == pytest.approx(seg.evaluate(np.array([1.0])).theta1[0])
+
+
+@pytest.mark.parametrize("objective", [Objective.MIN_PEAK_TORQUE, Objective.MIN_TIME])
+def test_a_family_is_never_worse_than_the_paper_step_it_starts_from(objective: Objective) -> None:
+    """The (5, 0) family starts from the paper family's optimum, a member of it, and keeps it when IPOPT
+    ends worse on the dense grid. A seeded random request (bench/cases.py, seed 5, the 13th) where it
+    ends worse, by 4.5e-6 in peak torque and 2.2e-6 in min_time's duration: the warm start's check
+    counted its epigraph rows at P = 0, so the peak objectives never kept it. Now the (5, 0) plan is no
+    worse than the paper plan (to 1e-9)."""
+    start = JointConfig(0.8699221883733006, 0.5257444245291603, 3.219671203375044)
+    goal = JointConfig(1.2376631181354774, -0.16485632217444834, 2.7050684469969033)
+    limits = Limits(torque=(1.0, 1.0)) if objective is Objective.MIN_TIME else Limits()
+
+    def value(u_degree: int) -> float:
+        plan = ok_plan(solver.plan(start, goal, objective=objective, limits=limits, u_degree=u_degree,
+                                   method=Method.SINGLE_STEP))  # fmt: skip
+        return plan.duration if objective is Objective.MIN_TIME else max(plan.peak_torque)
+
+    assert value(5) <= value(4) * (1.0 + 1e-9)
