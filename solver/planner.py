@@ -250,7 +250,10 @@ class PlanningProblem:
                 (outcome.b4, outcome.theta0_final) if outcome.status is PlanStatus.OK else feas.centre
             )
             warm = PaperFamily().start(problem, b4_warm, theta_warm)
-            family = optimise_family(problem, self.shape, warm=warm, settings=self.settings, **self._common())
+            fallback = outcome.status is PlanStatus.OK  # the paper step answers if IPOPT's is unusable
+            family = optimise_family(
+                problem, self.shape, warm=warm, settings=self.settings, fallback=fallback, **self._common()
+            )
             return self._check_limits(build_family_plan(problem, family, self.samples, bounds))
         if outcome.status is not PlanStatus.OK:
             return PlanResult(

@@ -22,6 +22,7 @@ from solver.objectives import NlpRefs, criterion
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
+from solver.segments import Trajectory
 from solver.single_step import SingleStepProblem
 
 FloatArray = npt.NDArray[np.float64]
@@ -203,6 +204,7 @@ def optimise_family(
     duration: float,
     window: AttitudeWindow | None = None,
     settings: SolverSettings | None = None,
+    fallback: bool = False,
 ) -> FamilyOutcome:
     """Choose every free coefficient of ``shape`` (and θ0_fin within ``window`` when given) for
     ``objective``, starting from ``warm``.
@@ -212,7 +214,10 @@ def optimise_family(
     by :func:`solver.optimise.optimise_single_step` (its closed forms), refused with InputError.
     The result carries the exact certificate; a solution that fails it is not a success. When IPOPT
     ends worse than the warm start (a local minimum), the warm start is kept, so a family never
-    returns a worse step than the member of a smaller family it started from.
+    returns a worse step than the member of a smaller family it started from. With ``fallback``
+    (``warm`` is a smaller family's optimum for this request, not just a feasible point), the warm
+    start also answers when IPOPT's answer is unusable (it gave up, or its optimum fails the
+    certificate or breaks a range between the NLP's nodes) and the warm start keeps every limit.
     """
     settings = settings if settings is not None else SolverSettings()
     if shape.is_paper:
@@ -330,6 +335,34 @@ def optimise_family(
     if status is PlanStatus.OK and (not np.all(np.isfinite(z)) or gmax > 1e-6):
         status, detail = PlanStatus.SOLVER_FAILED, f"IPOPT: {run.status}, constraint violation {gmax:.3g}"
     path = _path_of(problem, shape, z, a_scale)
+
+    def warm_step() -> tuple[FamilyPath, FamilyCertificate, FamilySegment, float] | None:
+        """The warm start (path, certificate, segment, dense cost) if it is flyable and keeps every
+        limit, else None: a member of this family, the fallback when IPOPT's answer is worse or unusable."""
+        warm_path = FamilyPath.of(problem, shape, u0, w0, float(z0[nlp.n_z - 2]))
+        warm_cert = warm_path.certify()
+        if not warm_cert.satisfied or step.ranges_broken(
+            problem, limits, unit_segment(problem, warm_path), warm_cert.as_certificate()
+        ):
+            return None
+        warm_seg, warm_cost = finish_segment(problem, warm_path, objective, limits, duration)
+        broken = limits.broken_by(*Trajectory((warm_seg,)).peaks())
+        return None if broken or not math.isfinite(warm_cost) else (warm_path, warm_cert, warm_seg, warm_cost)
+
+    def kept_warm(
+        found: tuple[FamilyPath, FamilyCertificate, FamilySegment, float], why: str
+    ) -> FamilyOutcome:
+        nonlocal theta0_final
+        theta0_final = found[2].theta0_end
+        return outcome(PlanStatus.OK, f"kept the warm start ({why})", path=found[0], certificate=found[1],
+                       duration=found[2].duration, cost=found[3], kept_warm_start=True)  # fmt: skip
+
+    # IPOPT's answer unusable: the warm start (a smaller family's optimum), when it keeps every limit.
+    usable = status is PlanStatus.OK and certified(z)
+    if fallback and not usable and status is not PlanStatus.SOLVER_TIMEOUT and (found := warm_step()):
+        return kept_warm(
+            found, f"IPOPT's answer is unusable: {detail or 'it breaks the certificate or a range'}"
+        )
     if status is not PlanStatus.OK:
         return outcome(*range_miss(problem, limits, path, status, detail))
     assert cert is not None
@@ -340,29 +373,15 @@ def optimise_family(
         )
         return outcome(PlanStatus.SOLVER_FAILED, detail, certificate=cert)
     seg, cost = finish_segment(problem, path, objective, limits, duration)
-    kept = False
     # The warm start is a feasible member too: keep it if it is better on the dense grid.
-    if gmax0 <= 0.0 and not decisive:
-        warm_path = FamilyPath.of(problem, shape, u0, w0, float(z0[nlp.n_z - 2]))
-        warm_cert = warm_path.certify()
-        warm_seg = unit_segment(problem, warm_path)
-        if warm_cert.satisfied and not step.ranges_broken(
-            problem, limits, warm_seg, warm_cert.as_certificate()
-        ):
-            warm_seg, warm_cost = finish_segment(problem, warm_path, objective, limits, duration)
-            if warm_cost < cost * (1.0 - _KEEP_TOL):
-                path, cert, seg, cost, kept = warm_path, warm_cert, warm_seg, warm_cost, True
-                theta0_final = warm_seg.theta0_end
-    detail = "kept the warm start (IPOPT ended worse on the dense grid)" if kept else ""
-    return outcome(
-        PlanStatus.OK,
-        detail,
-        path=path,
-        certificate=cert,
-        duration=seg.duration,
-        cost=cost,
-        kept_warm_start=kept,
-    )
+    if (
+        gmax0 <= 0.0
+        and not decisive
+        and (found := warm_step()) is not None
+        and found[3] < cost * (1.0 - _KEEP_TOL)
+    ):
+        return kept_warm(found, "IPOPT ended worse on the dense grid")
+    return outcome(PlanStatus.OK, "", path=path, certificate=cert, duration=seg.duration, cost=cost)
 
 
 def _path_of(problem: SingleStepProblem, shape: FamilyShape, z: FloatArray, a_scale: float) -> FamilyPath:
