@@ -48,6 +48,9 @@ COARSE_X_GRID = 41
 #: Scale of the w(t) coefficients in the NLP (τ³(1 − τ)³ peaks at 1/64).
 _W_SCALE = 16.0
 
+#: A member as a plan: its path, exact certificate, segment and dense cost.
+_Step = tuple[FamilyPath, FamilyCertificate, FamilySegment, float]
+
 #: A solution is kept over the warm start only if it is not worse by more than this (relative).
 _KEEP_TOL = 1e-12
 
@@ -217,7 +220,7 @@ def optimise_family(
     returns a worse step than the member of a smaller family it started from. With ``fallback``
     (``warm`` is a smaller family's optimum for this request, not just a feasible point), the warm
     start also answers when IPOPT's answer is unusable (it gave up, or its optimum fails the
-    certificate or breaks a range between the NLP's nodes) and the warm start keeps every limit.
+    certificate or breaks a limit between the NLP's nodes) and the warm start keeps every limit.
     """
     settings = settings if settings is not None else SolverSettings()
     if shape.is_paper:
@@ -336,7 +339,13 @@ def optimise_family(
         status, detail = PlanStatus.SOLVER_FAILED, f"IPOPT: {run.status}, constraint violation {gmax:.3g}"
     path = _path_of(problem, shape, z, a_scale)
 
-    def warm_step() -> tuple[FamilyPath, FamilyCertificate, FamilySegment, float] | None:
+    def flown(member: FamilyPath) -> tuple[FamilySegment, float] | None:
+        """The segment and dense cost of ``member``, None if it breaks a torque or rate limit."""
+        seg, cost = finish_segment(problem, member, objective, limits, duration)
+        broken = limits.broken_by(*Trajectory((seg,)).peaks()) or not math.isfinite(cost)
+        return None if broken else (seg, cost)
+
+    def warm_step() -> _Step | None:
         """The warm start (path, certificate, segment, dense cost) if it is flyable and keeps every
         limit, else None: a member of this family, the fallback when IPOPT's answer is worse or unusable."""
         warm_path = FamilyPath.of(problem, shape, u0, w0, float(z0[nlp.n_z - 2]))
@@ -345,24 +354,19 @@ def optimise_family(
             problem, limits, unit_segment(problem, warm_path), warm_cert.as_certificate()
         ):
             return None
-        warm_seg, warm_cost = finish_segment(problem, warm_path, objective, limits, duration)
-        broken = limits.broken_by(*Trajectory((warm_seg,)).peaks())
-        return None if broken or not math.isfinite(warm_cost) else (warm_path, warm_cert, warm_seg, warm_cost)
+        return None if (found := flown(warm_path)) is None else (warm_path, warm_cert, *found)
 
-    def kept_warm(
-        found: tuple[FamilyPath, FamilyCertificate, FamilySegment, float], why: str
-    ) -> FamilyOutcome:
+    def kept_warm(found: _Step, why: str) -> FamilyOutcome:
         nonlocal theta0_final
         theta0_final = found[2].theta0_end
         return outcome(PlanStatus.OK, f"kept the warm start ({why})", path=found[0], certificate=found[1],
                        duration=found[2].duration, cost=found[3], kept_warm_start=True)  # fmt: skip
 
-    # IPOPT's answer unusable: the warm start (a smaller family's optimum), when it keeps every limit.
-    usable = status is PlanStatus.OK and certified(z)
-    if fallback and not usable and status is not PlanStatus.SOLVER_TIMEOUT and (found := warm_step()):
-        return kept_warm(
-            found, f"IPOPT's answer is unusable: {detail or 'it breaks the certificate or a range'}"
-        )
+    # IPOPT's answer unusable (it gave up, or it breaks the certificate or a limit between the nodes):
+    # the warm start (a smaller family's optimum) answers when it keeps every limit.
+    answer = flown(path) if status is PlanStatus.OK and certified(z) else None
+    if fallback and answer is None and status is not PlanStatus.SOLVER_TIMEOUT and (found := warm_step()):
+        return kept_warm(found, f"IPOPT's answer is unusable: {detail or 'it breaks a limit'}")
     if status is not PlanStatus.OK:
         return outcome(*range_miss(problem, limits, path, status, detail))
     assert cert is not None
@@ -372,14 +376,10 @@ def optimise_family(
             f"θ1 in [{math.degrees(cert.w_min):.6g}°, {math.degrees(cert.w_max):.6g}°])"
         )
         return outcome(PlanStatus.SOLVER_FAILED, detail, certificate=cert)
-    seg, cost = finish_segment(problem, path, objective, limits, duration)
+    seg, cost = answer if answer is not None else finish_segment(problem, path, objective, limits, duration)
     # The warm start is a feasible member too: keep it if it is better on the dense grid.
-    if (
-        gmax0 <= 0.0
-        and not decisive
-        and (found := warm_step()) is not None
-        and found[3] < cost * (1.0 - _KEEP_TOL)
-    ):
+    found = warm_step() if gmax0 <= 0.0 and not decisive else None
+    if found is not None and found[3] < cost * (1.0 - _KEEP_TOL):
         return kept_warm(found, "IPOPT ended worse on the dense grid")
     return outcome(PlanStatus.OK, "", path=path, certificate=cert, duration=seg.duration, cost=cost)
 

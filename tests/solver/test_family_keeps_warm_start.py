@@ -3,7 +3,9 @@
 The family NLP starts from the paper family's optimum, a member of every richer family. Found by a seeded
 fuzz run on Table 1: IPOPT converged to a point whose q2 left the requested range between the NLP's
 nodes (the exact check then refused, ``limits_infeasible``), or stopped at its iteration limit
-(``solver_failed``), while the paper family's plan for the same request keeps every limit.
+(``solver_failed``), while the paper family's plan for the same request keeps every limit; on a random
+system with a goal attitude window, IPOPT's optimum broke a joint-rate limit between the nodes by 8e-4
+(relative) and was refused.
 """
 
 from __future__ import annotations
@@ -12,10 +14,20 @@ import numpy as np
 import pytest
 
 import solver
-from solver import JointConfig, Limits, Method, Objective, Plan
+from solver import AttitudeWindow, Body, JointConfig, Limits, Method, Objective, Plan, System
 from tests.solver.checks import ok_plan
 
-#: (start, goal, duration [s], limits, families): min ∫τ² requests on Table 1.
+#: The random system of the "rate_window" case.
+SYSTEM = System(
+    (
+        Body(112.67710096688278, 22.13782751320281, 0.5962027610878745, 0.0),
+        Body(33.75101277414079, 7.176849707271453, 0.6952517651426212, 0.7636551895551982),
+        Body(12.217117368000494, 1.8740704094282614, 0.5665201198685095, 0.7394554271261917),
+    )
+)
+RATE_GOAL = JointConfig(3.385437938779649, -0.8819877344242033, 0.019508208577707853)
+
+#: (start, goal, duration [s], limits, families); min ∫τ² requests on Table 1 unless in OTHER.
 CASES = {
     "q2_range": (
         JointConfig(0.8479875775613732, 1.7308344487853642, -0.1243891811734017),
@@ -31,15 +43,34 @@ CASES = {
         Limits(torque=(5.576841313069882, 1.4048835297150675), q1=(-5.651098862241483, 1.2807774485042343)),
         [(8, 4)],
     ),
+    "rate_window": (
+        JointConfig(0.5030028921980771, 0.2988193205918135, 1.6546810915598547),
+        RATE_GOAL,
+        36.257239578405034,
+        Limits(
+            joint_rate=(0.36692465028825777, 0.02409478959238878),
+            q1=(-4.318425673203853, -0.0597670873658582),
+        ),
+        [(6, 1)],
+    ),
+}
+#: (system, objective, goal attitude window) where not Table 1, min ∫τ², the goal's θ0.
+OTHER = {
+    "rate_window": (
+        SYSTEM,
+        Objective.MIN_PEAK_TORQUE,
+        AttitudeWindow(RATE_GOAL.theta0 - 0.05, RATE_GOAL.theta0 + 0.05),
+    ),
 }
 
 
 def _keeps(plan: Plan, limits: Limits) -> None:
-    """Independent check on 20001 instants: torques, q1 = θ1 − θ0 and q2 = θ2 − θ1 within the limits."""
+    """Independent check on 20001 instants: torques, rates, q1 = θ1 − θ0, q2 = θ2 − θ1 within the limits."""
     m = plan.trajectory.evaluate(np.linspace(0.0, plan.duration, 20001))
-    if limits.torque is not None:
-        assert np.max(np.abs(m.tau1)) <= limits.torque[0] * (1.0 + 1e-9)
-        assert np.max(np.abs(m.tau2)) <= limits.torque[1] * (1.0 + 1e-9)
+    for limit, values in ((limits.torque, (m.tau1, m.tau2)), (limits.joint_rate, (m.d_q1, m.d_q2))):
+        if limit is not None:
+            assert np.max(np.abs(values[0])) <= limit[0] * (1.0 + 1e-9)
+            assert np.max(np.abs(values[1])) <= limit[1] * (1.0 + 1e-9)
     for rng, q in ((limits.q1, m.theta1 - m.theta0), (limits.q2, m.theta2 - m.theta1)):
         if rng is not None:
             assert rng[0] - 1e-9 <= np.min(q) and np.max(q) <= rng[1] + 1e-9
@@ -47,9 +78,10 @@ def _keeps(plan: Plan, limits: Limits) -> None:
 
 def _plan(name: str, u_degree: int = 4, w_extra: int = 0) -> Plan:
     start, goal, duration, limits, _ = CASES[name]
+    system, objective, window = OTHER.get(name, (solver.System.table1(), Objective.MIN_TORQUE_SQUARED, None))
     result = solver.plan(
-        start, goal, duration=duration, objective=Objective.MIN_TORQUE_SQUARED, method=Method.SINGLE_STEP,
-        limits=limits, u_degree=u_degree, w_extra=w_extra,
+        start, goal, system=system, duration=duration, objective=objective, method=Method.SINGLE_STEP,
+        limits=limits, goal_attitude=window, u_degree=u_degree, w_extra=w_extra,
     )  # fmt: skip
     plan = ok_plan(result)
     _keeps(plan, limits)
@@ -59,5 +91,10 @@ def _plan(name: str, u_degree: int = 4, w_extra: int = 0) -> Plan:
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_a_richer_family_plans_what_the_paper_family_plans(name: str) -> None:
     paper = _plan(name)
+    peak = OTHER.get(name, (None, Objective.MIN_TORQUE_SQUARED))[1] is Objective.MIN_PEAK_TORQUE
     for n, k in CASES[name][4]:
-        assert _plan(name, n, k).effort <= paper.effort * (1.0 + 1e-9), (n, k)
+        plan = _plan(name, n, k)
+        if peak:
+            assert max(plan.peak_torque) <= max(paper.peak_torque) * (1.0 + 1e-9), (n, k)
+        else:
+            assert plan.effort <= paper.effort * (1.0 + 1e-9), (n, k)
