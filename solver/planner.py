@@ -212,9 +212,11 @@ class PlanningProblem:
         if self.goal_attitude is None and not (problem.singular_start or problem.singular_end):
             # θ0_fin fixed: the feasibility map is the b4 interval, computed exactly (tangency roots);
             # its midpoint is its Chebyshev centre. A window's map: single_step_range.
-            # a richer family may keep limits no quartic step keeps: it starts from the unlimited map
-            mapped = problem if self.shape.is_paper else SingleStepProblem(self.system, start, goal)
-            exact = PaperFamily().b4_interval(mapped, goal.theta0)
+            # a richer family starts from the paper family's plan (the same map), or from the unlimited
+            # map when no quartic step keeps the ranges (a richer family may keep limits none keeps)
+            exact = PaperFamily().b4_interval(problem, goal.theta0)
+            if not self.shape.is_paper and (exact is None or not math.isfinite(exact.hi - exact.lo)):
+                exact = PaperFamily().b4_interval(SingleStepProblem(self.system, start, goal), goal.theta0)
         if exact is not None and math.isfinite(exact.lo) and math.isfinite(exact.hi):
             centre = (0.5 * (exact.lo + exact.hi), goal.theta0)
             feas = SingleStepRange(True, PlanStatus.OK, "", None, exact, centre)

@@ -5,7 +5,8 @@ fuzz run on Table 1: IPOPT converged to a point whose q2 left the requested rang
 nodes (the exact check then refused, ``limits_infeasible``), or stopped at its iteration limit
 (``solver_failed``), while the paper family's plan for the same request keeps every limit; on a random
 system with a goal attitude window, IPOPT's optimum broke a joint-rate limit between the nodes by 8e-4
-(relative) and was refused.
+(relative) and was refused. Under a q2 range the warm start was not the paper family's plan either:
+the richer family's paper stage ran on the b4 interval without the ranges (1.1e-6 higher peak).
 """
 
 from __future__ import annotations
@@ -43,6 +44,13 @@ CASES = {
         Limits(torque=(5.576841313069882, 1.4048835297150675), q1=(-5.651098862241483, 1.2807774485042343)),
         [(8, 4)],
     ),
+    "warm_is_the_paper_plan": (
+        JointConfig(-0.8588844792900698, -0.6908559275571604, -3.595052040588479),
+        JointConfig(-2.2930596555114864, 1.6028440222543678, -0.43353970070882575),
+        37.15290165512551,
+        Limits(torque=(1.099081877707301, 0.5911170293794445), q2=(-2.9051961130313186, -1.4991000592679895)),
+        [(5, 2)],
+    ),
     "rate_window": (
         JointConfig(0.5030028921980771, 0.2988193205918135, 1.6546810915598547),
         RATE_GOAL,
@@ -55,7 +63,8 @@ CASES = {
     ),
 }
 #: (system, objective, goal attitude window) where not Table 1, min ∫τ², the goal's θ0.
-OTHER = {
+OTHER: dict[str, tuple[System, Objective, AttitudeWindow | None]] = {
+    "warm_is_the_paper_plan": (solver.System.table1(), Objective.MIN_PEAK_TORQUE, None),
     "rate_window": (
         SYSTEM,
         Objective.MIN_PEAK_TORQUE,
@@ -76,6 +85,12 @@ def _keeps(plan: Plan, limits: Limits) -> None:
             assert rng[0] - 1e-9 <= np.min(q) and np.max(q) <= rng[1] + 1e-9
 
 
+def _peak(plan: Plan, limits: Limits) -> float:
+    """The min_peak_torque objective: the larger peak |τj| / limit_j (limit 1 N m when none is given)."""
+    ref = limits.torque if limits.torque is not None else (1.0, 1.0)
+    return max(plan.peak_torque[0] / ref[0], plan.peak_torque[1] / ref[1])
+
+
 def _plan(name: str, u_degree: int = 4, w_extra: int = 0) -> Plan:
     start, goal, duration, limits, _ = CASES[name]
     system, objective, window = OTHER.get(name, (solver.System.table1(), Objective.MIN_TORQUE_SQUARED, None))
@@ -91,10 +106,10 @@ def _plan(name: str, u_degree: int = 4, w_extra: int = 0) -> Plan:
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_a_richer_family_plans_what_the_paper_family_plans(name: str) -> None:
     paper = _plan(name)
-    peak = OTHER.get(name, (None, Objective.MIN_TORQUE_SQUARED))[1] is Objective.MIN_PEAK_TORQUE
+    peak = name in OTHER and OTHER[name][1] is Objective.MIN_PEAK_TORQUE
     for n, k in CASES[name][4]:
         plan = _plan(name, n, k)
         if peak:
-            assert max(plan.peak_torque) <= max(paper.peak_torque) * (1.0 + 1e-9), (n, k)
+            assert _peak(plan, CASES[name][3]) <= _peak(paper, CASES[name][3]) * (1.0 + 1e-9), (n, k)
         else:
             assert plan.effort <= paper.effort * (1.0 + 1e-9), (n, k)
