@@ -219,8 +219,8 @@ def optimise_family(
     ends worse than the warm start (a local minimum), the warm start is kept, so a family never
     returns a worse step than the member of a smaller family it started from. With ``fallback``
     (``warm`` is a smaller family's optimum for this request, not just a feasible point), the warm
-    start also answers when IPOPT's answer is unusable (it gave up, or its optimum fails the
-    certificate or breaks a limit between the NLP's nodes) and the warm start keeps every limit.
+    start also answers when IPOPT's answer is unusable (it gave up or hit its own time limit, or its
+    optimum fails the certificate or breaks a limit between the NLP's nodes) and it keeps every limit.
     """
     settings = settings if settings is not None else SolverSettings()
     if shape.is_paper:
@@ -362,10 +362,11 @@ def optimise_family(
         return outcome(PlanStatus.OK, f"kept the warm start ({why})", path=found[0], certificate=found[1],
                        duration=found[2].duration, cost=found[3], kept_warm_start=True)  # fmt: skip
 
-    # IPOPT's answer unusable (it gave up, or it breaks the certificate or a limit between the nodes):
+    # IPOPT's answer unusable (it gave up or hit its own time limit, or it breaks the certificate or a
+    # limit between the nodes; not when the request's deadline passed):
     # the warm start (a smaller family's optimum) answers when it keeps every limit.
     answer = flown(path) if status is PlanStatus.OK and certified(z) else None
-    if fallback and answer is None and status is not PlanStatus.SOLVER_TIMEOUT and (found := warm_step()):
+    if fallback and answer is None and run.status != driver.DEADLINE_STOP and (found := warm_step()):
         return kept_warm(found, f"IPOPT's answer is unusable: {detail or 'it breaks a limit'}")
     if status is not PlanStatus.OK:
         return outcome(*range_miss(problem, limits, path, status, detail))

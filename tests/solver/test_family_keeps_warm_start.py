@@ -16,6 +16,7 @@ import pytest
 
 import solver
 from solver import AttitudeWindow, Body, JointConfig, Limits, Method, Objective, Plan, System
+from tests.paper_cases import CASES as PAPER_CASES
 from tests.solver.checks import ok_plan
 
 #: The random system of the "rate_window" case.
@@ -113,3 +114,15 @@ def test_a_richer_family_plans_what_the_paper_family_plans(name: str) -> None:
             assert _peak(plan, CASES[name][3]) <= _peak(paper, CASES[name][3]) * (1.0 + 1e-9), (n, k)
         else:
             assert plan.effort <= paper.effort * (1.0 + 1e-9), (n, k)
+
+
+def test_a_richer_family_stopped_by_ipopts_own_time_limit_answers_with_the_paper_plan() -> None:
+    """IPOPT's per-solve CPU limit (not the request's deadline) stopping the (8, 4) NLP is no refusal
+    either (fuzzed: a min_time request under a q1 range took 400 iterations, ~3 s)."""
+    settings = solver.SolverSettings(max_cpu_time=0.01)
+    start, goal = PAPER_CASES["A"]
+    paper, richer = (
+        ok_plan(solver.plan(start, goal, settings=settings, method=Method.SINGLE_STEP, u_degree=n, w_extra=k))
+        for n, k in ((4, 0), (8, 4))
+    )
+    assert max(richer.peak_torque) <= max(paper.peak_torque) * (1.0 + 1e-9)
