@@ -89,7 +89,7 @@ def least_durations(stats: Sequence[StepPeaks], limits: Limits) -> list[float]:
             t = max(t, *(math.sqrt(st.tau[j] / limits.torque[j]) for j in range(2)))
         if limits.joint_rate is not None:
             t = max(t, *(st.rate[j] / limits.joint_rate[j] for j in range(2)))
-        out.append(t * (1.0 + 1e-9))
+        out.append(t)
     return out
 
 
@@ -98,6 +98,7 @@ def bounded_split(weights: Sequence[float], total: float, least: Sequence[float]
     least, the others share the rest as before (water filling: for the least largest peak and for the
     least Σ E_i / T_i³ alike, the optimum under these bounds). Where the least durations add up to more
     than ``total`` (no split keeps the limits), the unbounded split; where no bound binds, the same."""
+    least = [t * (1.0 + 1e-9) for t in least]  # a hair above, so that the split keeps the limits
     if sum(least) > total:
         return split_durations(weights, total)
     held = [False] * len(weights)
@@ -257,12 +258,7 @@ class _MinTime(Criterion):
     def split(self, stats: Sequence[StepPeaks], total: float, limits: Limits) -> list[float]:
         """Each step at its own shortest duration under the limits (``total`` is not used)."""
         assert limits.torque is not None
-        out = []
-        for st in stats:
-            t = max(math.sqrt(st.tau[j] / limits.torque[j]) for j in range(2))
-            if limits.joint_rate is not None:
-                t = max(t, *(st.rate[j] / limits.joint_rate[j] for j in range(2)))
-            out.append(t)
+        out = least_durations(stats, limits)
         if sum(out) <= 0.0:
             return [total / len(out)] * len(out)
         return [max(t, 1e-9 * total) for t in out]

@@ -46,7 +46,7 @@ from solver.single_step import SingleStepProblem
 from solver.slot_rows import Q1_SLOTS, X_SLOTS, slot_count
 from solver.step_rescue import into_exact_interval, range_miss, scalar_search
 from solver.step_slots import BoxMerit, SlotCurves, XSlots, solve_slots, step_loads
-from solver.window_rescue import at_fixed_attitudes, step_keeps
+from solver.window_rescue import at_fixed_attitudes
 from solver.window_scan import WindowScan, window_start
 
 FloatArray = np.ndarray[Any, np.dtype[np.float64]]
@@ -341,14 +341,12 @@ def optimise_single_step(
                 settings=settings, b4_range=b4_range, time_grid=True,
             )  # fmt: skip
     if gave_up:
+        # (the search keeps the limits; when it finds no step within them, a converged NLP's optimum
+        # answers below, as the quadrature's doubt is no reason to refuse it)
         rescued = scalar_search(problem, objective, window, duration, limits, run.stats, settings.deadline)
-        goal_theta0 = problem.goal.theta0
-        if rescued is not None and status is PlanStatus.OK:  # the search knows no limits: else the NLP's
-            if not step_keeps(problem, limits, rescued[0], goal_theta0, rescued[1], rescued[2]):  # optimum
-                rescued = None
         if rescued is not None:
             b4, final, cert, stats = rescued
-            return OptimiseOutcome(PlanStatus.OK, "", b4, goal_theta0, final, cert, stats)
+            return OptimiseOutcome(PlanStatus.OK, "", b4, problem.goal.theta0, final, cert, stats)
         if window is not None:  # the next candidates: θ0_fin fixed at attitudes of the window
 
             def fixed_at(fixed: SingleStepProblem, box: Interval) -> OptimiseOutcome:
