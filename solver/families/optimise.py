@@ -36,13 +36,9 @@ MIN_QUADRATURE_NODES = 31
 MIN_PEAK_NODES = 101
 MIN_X_GRID = 21
 #: The peak-locating (coarse) stage of a peak objective imposes |x| <= 1 − margin on a fixed grid of
-#: this many ω only, not at its time nodes' w: those rows are linear in the NLP's variables (no Hessian,
-#: a constant Jacobian), and the refined stage and the exact certificate still judge x. Measured on
-#: bench/plan_latency.py's 22 (8, 4) requests, two interleaved runs: 0.91 of the time per plan (medians
-#: 70 against 77 ms), 37.3 IPOPT iterations against 37.2. The coarse optimum locates the peaks of the
-#: refined stage, so some answers move to neighbouring local optima: of 62 bench requests, min_peak_torque
-#: moved 18 (9 lower by up to 0.21%, 9 higher by at most 2.5e-5; mean −3.9e-5), min_time (|τ| <= 1 N m)
-#: moved 14 (7 shorter by up to 0.074%, 7 longer by up to 0.11%; mean −5e-6).
+#: this many ω only, not at its time nodes' w: linear rows (no Hessian); the refined stage and the exact
+#: certificate still judge x. 0.91 of the time per (8, 4) plan on bench/plan_latency.py's requests; some
+#: answers moved to neighbouring local optima (docs/method.md, "The richer families' local optima").
 COARSE_X_GRID = 41
 
 #: Scale of the w(t) coefficients in the NLP (τ³(1 − τ)³ peaks at 1/64).
@@ -282,6 +278,7 @@ def optimise_family(
     uniform = np.linspace(0.0, 1.0, key.peak_nodes).tolist()
     run = driver.Run()
     cert: FamilyCertificate | None = None
+    accepted = False
     t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
     if objective is Objective.MIN_TIME or not limited:
         p0 = warm_epigraph(problem, shape, (u0, w0, float(z0[-2])), duration, tref, rlim, limits)
@@ -302,14 +299,16 @@ def optimise_family(
         checks["cost0"], checks["gmax0"] = (float(v) for v in nlp.check(epigraph(list(z0), p), p))
         checks["cost"], checks["gmax"] = (float(v) for v in nlp.check(z, p))
 
-    def certified(z: FloatArray) -> bool:
-        nonlocal cert
+    def certified(z: FloatArray) -> bool:  # the verdict on the last optimum is kept in ``accepted``
+        nonlocal cert, accepted
         z[nlp.n_z - 2] = min(max(float(z[nlp.n_z - 2]), t_lo), t_hi)  # IPOPT may relax bounds by ~1e-8
         path = _path_of(problem, shape, z, a_scale)
         cert = path.certify()
-        if not cert.satisfied or not limits.has_ranges:
-            return cert.satisfied
-        return not step.ranges_broken(problem, limits, unit_segment(problem, path), cert.as_certificate())
+        accepted = cert.satisfied
+        if accepted and limits.has_ranges:
+            unit = unit_segment(problem, path)
+            accepted = not step.ranges_broken(problem, limits, unit, cert.as_certificate())
+        return accepted
 
     z = driver.solve_stages(
         nlp.nlp, run, settings.deadline, margin=settings.margin,
@@ -342,8 +341,10 @@ def optimise_family(
     def flown(member: FamilyPath) -> tuple[FamilySegment, float] | None:
         """The segment and dense cost of ``member``, None if it breaks a torque or rate limit."""
         seg, cost = finish_segment(problem, member, objective, limits, duration)
-        broken = limits.broken_by(*Trajectory((seg,)).peaks()) or not math.isfinite(cost)
-        return None if broken else (seg, cost)
+        # (min_time keeps the torque and rate limits by its duration; without them there is none)
+        checked = objective is not Objective.MIN_TIME and (limits.torque or limits.joint_rate) is not None
+        broken = checked and bool(limits.broken_by(*Trajectory((seg,)).peaks()))
+        return None if broken or not math.isfinite(cost) else (seg, cost)
 
     def warm_step() -> _Step | None:
         """The warm start (path, certificate, segment, dense cost) if it is flyable and keeps every
@@ -365,7 +366,7 @@ def optimise_family(
     # IPOPT's answer unusable (it gave up or hit its own time limit, or it breaks the certificate or a
     # limit between the nodes; not when the request's deadline passed):
     # the warm start (a smaller family's optimum) answers when it keeps every limit.
-    answer = flown(path) if status is PlanStatus.OK and certified(z) else None
+    answer = flown(path) if status is PlanStatus.OK and accepted else None
     if fallback and answer is None and run.status != driver.DEADLINE_STOP and (found := warm_step()):
         return kept_warm(found, f"IPOPT's answer is unusable: {detail or 'it breaks a limit'}")
     if status is not PlanStatus.OK:
