@@ -6,8 +6,10 @@ paper family <= 10x, feasibility <= 3x (also with θ0_fin free: ``feasibility_fr
 report carries the exact θ0_fin range), the (8, 4) family's min_peak_torque <= 100x. The mean IPOPT
 iterations per request are printed too: unlike times, they do not depend on the machine's load. So does
 the ``paired`` column less than the ratio of medians: each plan's time over that of the same request's
-fixed_b4 plan timed right before it, the median over the requests (the machine's speed can drift by
-10% during a run, between the fixed_b4 row and the others).
+fixed_b4 plan timed right before it (the median of three runs: the first runs on the caches the previous
+plan left cold, 0.74 ms against 0.57 ms on the (8, 4) family's requests, which made their paired ratio
+flatter the plan by a quarter), the median over the requests (the machine's speed can drift by 10%
+during a run, between the fixed_b4 row and the others).
 
 Cases: the paper's examples A and B and a fixed seeded set of 100 random requests (random endpoints on
 the Table 1 system, θ0_fin inside the single-step range so that every objective has a single-step
@@ -145,7 +147,7 @@ def main() -> None:
         for (s, g), b4 in zip(family_cases if name.startswith("family") else cases, b4s, strict=False):
             # the same request's fixed_b4 plan right before: a ratio that a change of the machine's
             # speed during the run does not move
-            floor = timed(partial(solver.plan, s, g, objective=Objective.FIXED_B4, b4=b4))
+            floor = timed(partial(solver.plan, s, g, objective=Objective.FIXED_B4, b4=b4), repeat=3)
             t0 = time.perf_counter()
             res = solver.plan(s, g, **request(kw, s, g))  # type: ignore[arg-type]
             lat.append(time.perf_counter() - t0)
