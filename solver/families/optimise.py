@@ -86,6 +86,7 @@ class _Structure:
     clusters: int = 0  # rows on the parabola tops of the peak nodes' clusters (see _Nlp)
     lean: bool = False  # no rows of the peak terms at the clusters' own instants (see _Nlp)
     node_x: bool = True  # rows of x at the time nodes' w too, not only on the fixed ω grid
+    fixed_attitude: bool = False  # θ0_fin given (no window): a parameter of the NLP, not a variable
 
 
 def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
@@ -98,7 +99,8 @@ class _Nlp:
     """One cached IPOPT solver per structure, its check function and a lock (one user at a time).
 
     Variables: z = (a / a_scale (n − 3), c / W_SCALE (k), θ0_fin, P (epigraph value)).
-    Parameters: :func:`solver.nlp.step_params` with ``key.peak_nodes`` time nodes τ (maybe none).
+    Parameters: :func:`solver.nlp.step_params` with ``key.peak_nodes`` time nodes τ (maybe none), then
+    θ0_fin (used with ``key.fixed_attitude``; the variable θ0_fin is then fixed at it and unused).
 
     ∫(τ1² + τ2²) dt uses ``key.quadrature_nodes`` Gauss–Legendre nodes, which cluster at the ends where
     the richer families' torques ramp up from zero, and integrate the smooth torque profiles to near
@@ -126,7 +128,11 @@ class _Nlp:
         p = params.sym
         n_u, n_w = shape.u_free, shape.w_extra
         free = [z[i] * params["coef_scale"] for i in range(n_u)] + [z[n_u + j] * _W_SCALE for j in range(n_w)]
-        member = PolynomialFamily(shape).symbolic(params, free, z[n_u + n_w])
+        # a given θ0_fin is the NLP's last parameter (its variable is then fixed and unused), so that
+        # no derivative is taken in it (and the Hessian has no curvature in a direction IPOPT removes)
+        theta0 = ca.SX.sym("theta0_fin")
+        member = PolynomialFamily(shape).symbolic(params, free, theta0 if key.fixed_attitude else z[n_u + n_w])
+        p_all = ca.vertcat(p, theta0)
         tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
         tlim1, tlim2 = params["torque_limit"][0], params["torque_limit"][1]
         rlim1, rlim2 = params["rate_limit"][0], params["rate_limit"][1]
@@ -170,13 +176,13 @@ class _Nlp:
         options = {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)}
         self.nlp = driver.Nlp(
             f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}{'_coarse' * coarse}",
-            {"x": z, "p": p, "f": obj, "g": gg},
+            {"x": z, "p": p_all, "f": obj, "g": gg},
             driver.coarse_options(options) if coarse else options,
             check_every=2,
         )
         self.lock = self.nlp.lock
         #: (grid objective, largest constraint value) at (z, p)
-        self.check = ca.Function("check", [z, p], [grid_cost, ca.mmax(gg)])
+        self.check = ca.Function("check", [z, p_all], [grid_cost, ca.mmax(gg)])
 
 
 def family_solver_builds() -> int:
@@ -245,6 +251,7 @@ def optimise_family(
         peak_nodes=max(settings.time_grid, MIN_PEAK_NODES) if peak or limited or limits.q1 else 0,
         q1_range=limits.q1 is not None,
         ranges=limits.has_ranges,
+        fixed_attitude=window is None,
     )
     if peak:
         key = replace(key, clusters=peak_grid_clusters(key.peak_nodes))
@@ -262,7 +269,8 @@ def optimise_family(
             step.q1_window(problem, limits.q1, margin, goal_fixed=window is None),
         )
         edges = step.edge_flags(problem, limits.q1, goal_fixed=window is None, near=margin)
-        return step.pack_step(nlp.params, problem, a_scale, t_nlp, xw, tref, rlim, taus, q1, edges)
+        packed = step.pack_step(nlp.params, problem, a_scale, t_nlp, xw, tref, rlim, taus, q1, edges)
+        return [*packed, problem.goal.theta0]
 
     t_lo, t_hi = (problem.goal.theta0, problem.goal.theta0) if window is None else (window.lo, window.hi)
     u0, w0 = warm.padded(shape)
