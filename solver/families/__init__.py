@@ -28,8 +28,9 @@ applied to CasADi expressions. The paper's family itself (n = 4, k = 0) is left 
 
 from solver.families.algebra import U_DEGREES, W_EXTRAS, FamilyShape
 from solver.families.base import Family
+from solver.families.family_nlp import family_solver_builds
 from solver.families.general import PolynomialFamily
-from solver.families.optimise import family_solver_builds, optimise_family
+from solver.families.optimise import optimise_family
 from solver.families.outcome import FamilyOutcome, build_family_plan, dense_cost
 from solver.families.paper import PaperFamily
 from solver.families.polynomial import (

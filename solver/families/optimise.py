@@ -1,9 +1,9 @@
-"""The richer families' NLP (CasADi/IPOPT through :mod:`solver.nlp`) and :func:`optimise_family`."""
+"""The richer families' optimiser, :func:`optimise_family` (its NLP: :mod:`solver.families.family_nlp`)."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import casadi as ca
@@ -14,11 +14,11 @@ from solver import nlp as driver
 from solver import nlp_step as step
 from solver.errors import InputError
 from solver.families.algebra import FamilyShape
-from solver.families.general import PolynomialFamily
+from solver.families.family_nlp import W_SCALE, Structure, family_nlp
 from solver.families.outcome import FamilyOutcome, finish_segment, range_miss, unit_segment, warm_epigraph
-from solver.families.peak_rows import cluster_tops, peak_grid_clusters, peak_grid_uniform
+from solver.families.peak_rows import peak_grid_clusters
 from solver.families.polynomial import FamilyCertificate, FamilyPath, FamilySegment, FamilyStart
-from solver.objectives import NlpRefs, criterion
+from solver.objectives import criterion
 from solver.optimise import peak_grid
 from solver.problem import AttitudeWindow, Limits, Objective, SolverSettings
 from solver.result import PlanStatus, SolverStats
@@ -41,157 +41,11 @@ MIN_X_GRID = 21
 #: answers moved to neighbouring local optima (docs/method.md, "The richer families' local optima").
 COARSE_X_GRID = 41
 
-#: Scale of the w(t) coefficients in the NLP (τ³(1 − τ)³ peaks at 1/64).
-_W_SCALE = 16.0
-
 #: A member as a plan: its path, exact certificate, segment and dense cost.
 _Step = tuple[FamilyPath, FamilyCertificate, FamilySegment, float]
 
 #: A solution is kept over the warm start only if it is not worse by more than this (relative).
 _KEEP_TOL = 1e-12
-
-
-#: Stop after a few consecutive iterations at the acceptable level: the richer NLPs reach dual
-#: infeasibility ~1e-9 quickly and then stall on round-off short of a 1e-10 tolerance. No minimum
-#: iterative refinement of the KKT solves (:data:`solver.nlp.NO_MIN_REFINEMENT`): measured on
-#: bench/plan_latency.py's 22 (8, 4) requests, interleaved in one process, 0.94 of the time per plan
-#: (37.9 IPOPT iterations per plan instead of 37.6), every dense peak within 2.3e-12 or lower (one by 1.3e-6).
-#: Common subexpressions of the NLP's functions evaluated once (CasADi's ``cse``): the same way, 0.96 of
-#: the time per plan (37.2 iterations), every dense peak within 3.7e-12; the first plan builds as fast.
-#: Both change IPOPT's arithmetic at round-off level, and a few (8, 4) requests have several local
-#: optima that close: of 186 plans (62 bench requests × min_peak_torque, min_torque_squared, min_time)
-#: 179 are unchanged to 1e-9, one min_peak_torque plan's peak is 0.33% lower, one min_time plan 0.17%
-#: longer, the other five within 1.2e-5 (docs/method.md, "The richer families' local optima").
-_IPOPT_EXTRA: dict[str, Any] = {
-    "ipopt.acceptable_iter": 3,
-    **driver.NO_MIN_REFINEMENT,
-    "oracle_options": {"cse": True},
-}
-#: IPOPT's tolerance for the richer families is at least this: tighter changes their optimal cost by
-#: less than 1e-11 (relative) and costs iterations.
-_TOL_FLOOR = 1e-8
-
-
-@dataclass(frozen=True)
-class _Structure:
-    shape: FamilyShape
-    objective: Objective
-    torque_limits: bool
-    rate_limits: bool
-    grid: int
-    quadrature_nodes: int  # Gauss–Legendre nodes of ∫τ² (0: none)
-    peak_nodes: int  # time nodes passed as parameters, for peaks and limits (0: none)
-    q1_range: bool = False  # rows q1_lo <= θ1 − θ0 <= q1_hi on the time nodes
-    ranges: bool = False  # joint ranges or a keep-out disc: the end rows of solver.nlp_step.edge_rows
-    clusters: int = 0  # rows on the parabola tops of the peak nodes' clusters (see _Nlp)
-    lean: bool = False  # no rows of the peak terms at the clusters' own instants (see _Nlp)
-    node_x: bool = True  # rows of x at the time nodes' w too, not only on the fixed ω grid
-    fixed_attitude: bool = False  # θ0_fin given (no window): a parameter of the NLP, not a variable
-
-
-def _gauss_legendre(n: int) -> tuple[FloatArray, FloatArray]:
-    """Gauss–Legendre nodes and weights on [0, 1]."""
-    x, w = np.polynomial.legendre.leggauss(n)
-    return np.asarray(0.5 * (x + 1.0), dtype=float), np.asarray(0.5 * w, dtype=float)
-
-
-class _Nlp:
-    """One cached IPOPT solver per structure, its check function and a lock (one user at a time).
-
-    Variables: z = (a / a_scale (n − 3), c / W_SCALE (k), θ0_fin, P (epigraph value)).
-    Parameters: :func:`solver.nlp.step_params` with ``key.peak_nodes`` time nodes τ (maybe none), then
-    θ0_fin (used with ``key.fixed_attitude``; the variable θ0_fin is then fixed at it and unused).
-
-    ∫(τ1² + τ2²) dt uses ``key.quadrature_nodes`` Gauss–Legendre nodes, which cluster at the ends where
-    the richer families' torques ramp up from zero, and integrate the smooth torque profiles to near
-    machine precision. Peak objectives (the squared epigraph P >= (τj/ref_j)²; min_time also
-    P >= (q̇j/q̇max_j)⁴, so that T* = T P^¼) and the limits hold on the parameter nodes: uniform first,
-    then refined onto the peaks of the first solution (:func:`solver.nlp_step.peak_grid`: its uniform
-    part, then three instants around each peak). With ``key.clusters``, each such cluster also has a
-    row on the top of the parabola through its three values (:func:`cluster_tops`), so the optimum
-    cannot hide a peak between the instants (measured: the dense peak exceeded the epigraph by 0.1-0.8%
-    without them). ``key.lean`` leaves out the plain rows at the clusters' own instants: a cluster's top
-    is at least each of its three values, so the feasible set is the same (on the bench's (8, 4)
-    requests the same optima to 6.6e-10, 9-11% less time per plan). ``coarse``: built with
-    :func:`solver.nlp.coarse_options` (the peak-locating stage; without ``lean``, which changes its
-    path). |x| <= 1 − margin holds on ``key.grid`` fixed ω and, with ``key.node_x``, at the nodes' own
-    w (the peak-locating stage has the fixed grid only, :data:`COARSE_X_GRID`).
-    """
-
-    def __init__(self, key: _Structure, settings: SolverSettings, coarse: bool = False) -> None:
-        self.key = key
-        shape = key.shape
-        self.peak = key.objective is not Objective.MIN_TORQUE_SQUARED
-        self.n_z = shape.u_free + shape.w_extra + 2
-        z = ca.SX.sym("z", self.n_z)
-        self.params = params = step.step_params(key.peak_nodes)
-        p = params.sym
-        n_u, n_w = shape.u_free, shape.w_extra
-        free = [z[i] * params["coef_scale"] for i in range(n_u)] + [z[n_u + j] * _W_SCALE for j in range(n_w)]
-        # a given θ0_fin is the NLP's last parameter (its variable is then fixed and unused), so that
-        # no derivative is taken in it (and the Hessian has no curvature in a direction IPOPT removes)
-        theta0 = ca.SX.sym("theta0_fin")
-        member = PolynomialFamily(shape).symbolic(params, free, theta0 if key.fixed_attitude else z[n_u + n_w])
-        p_all = ca.vertcat(p, theta0)
-        tref1, tref2 = params["torque_ref"][0], params["torque_ref"][1]
-        tlim1, tlim2 = params["torque_limit"][0], params["torque_limit"][1]
-        rlim1, rlim2 = params["rate_limit"][0], params["rate_limit"][1]
-        duration = params["duration"]
-        epi = z[self.n_z - 1]
-        xis: list[Any] = [ca.DM(np.arange(1, key.grid + 1) / (key.grid + 1))]
-        obj: Any = epi
-        grid_cost: Any = epi
-        g: list[Any] = []  # <= 0
-        if key.quadrature_nodes:
-            nodes, weights = _gauss_legendre(key.quadrature_nodes)
-            quad = member(ca.DM(nodes))
-            xis.append(quad.xi)
-            obj = duration * ca.dot(ca.DM(weights), quad.tau1 * quad.tau1 + quad.tau2 * quad.tau2)
-            grid_cost = obj
-        if key.peak_nodes:
-            prof = member(params["taus"])
-            if key.node_x:
-                xis.append(prof.xi)
-            tau1, tau2, rate1, rate2 = prof.tau1, prof.tau2, prof.d_q1, prof.d_q2
-            crit = criterion(key.objective)
-            refs = NlpRefs((tref1, tref2), (tlim1, tlim2), (rlim1, rlim2))
-            terms = crit.peak_terms((tau1, tau2), (rate1, rate2), refs, key.rate_limits)
-            rows = crit.limit_terms((tau1, tau2), (rate1, rate2), refs, key.torque_limits, key.rate_limits)
-            if key.clusters:
-                first = peak_grid_uniform(key.peak_nodes)
-                keep = first if key.lean else key.peak_nodes
-                terms = [ca.vertcat(t[:keep], cluster_tops(t, first, key.clusters)) for t in terms]
-                rows = [ca.vertcat(r[:keep], cluster_tops(r, first, key.clusters)) for r in rows]
-            if terms:
-                g += [t - epi for t in terms]
-                grid_cost = ca.mmax(ca.vertcat(*terms))
-            g += rows
-            if key.q1_range:
-                q1 = member.q1(prof, params["w_in"])
-                g += [params["q1_range"][0] - q1, q1 - params["q1_range"][1]]
-        if key.ranges:
-            g += step.edge_rows(member.k, params, (member.x_w(0.0), member.x_w(1.0)))
-        xs = member.x(ca.vertcat(*xis))
-        gg = ca.vertcat(xs - params["x_hi"], params["x_lo"] - xs, *g)
-        options = {**settings.ipopt_options(), **_IPOPT_EXTRA, "ipopt.tol": max(settings.tol, _TOL_FLOOR)}
-        self.nlp = driver.Nlp(
-            f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}{'_coarse' * coarse}",
-            {"x": z, "p": p_all, "f": obj, "g": gg},
-            driver.coarse_options(options) if coarse else options,
-            check_every=2,
-        )
-        self.lock = self.nlp.lock
-        #: (grid objective, largest constraint value) at (z, p)
-        self.check = ca.Function("check", [z, p_all], [grid_cost, ca.mmax(gg)])
-
-
-def family_solver_builds() -> int:
-    """How many family NLPs have been built in this process (a solver is never built per request)."""
-    return driver.solver_builds("family")
-
-
-def _nlp(key: _Structure, settings: SolverSettings, coarse: bool = False) -> _Nlp:
-    return driver.cached("family", (key, settings, coarse), lambda ks: _Nlp(*ks))
 
 
 def _a_scale(problem: SingleStepProblem) -> float:
@@ -241,7 +95,7 @@ def optimise_family(
         return _failed(PlanStatus.SINGULAR_ENDPOINT, f"q2 is 0 or π at the {which}", shape, warm, duration)
     peak = objective is not Objective.MIN_TORQUE_SQUARED
     limited = limits.torque is not None or limits.joint_rate is not None
-    key = _Structure(
+    key = Structure(
         shape=shape,
         objective=objective,
         torque_limits=limits.torque is not None,
@@ -257,8 +111,8 @@ def optimise_family(
         key = replace(key, clusters=peak_grid_clusters(key.peak_nodes))
     # a peak objective's uniform stage only locates the peaks: solved to coarse tolerances
     locate_key = replace(key, node_x=False, grid=max(key.grid, COARSE_X_GRID))
-    locate = _nlp(locate_key, settings, coarse=True) if peak else None
-    nlp = _nlp(replace(key, lean=peak), settings)
+    locate = family_nlp(locate_key, settings, coarse=True) if peak else None
+    nlp = family_nlp(replace(key, lean=peak), settings)
     a_scale = _a_scale(problem)
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
@@ -276,7 +130,7 @@ def optimise_family(
     u0, w0 = warm.padded(shape)
     z0 = [
         *(a / a_scale for a in u0),
-        *(c / _W_SCALE for c in w0),
+        *(c / W_SCALE for c in w0),
         min(max(warm.theta0_final, t_lo), t_hi),
         0.0,
     ]
@@ -396,7 +250,7 @@ def optimise_family(
 
 def _path_of(problem: SingleStepProblem, shape: FamilyShape, z: FloatArray, a_scale: float) -> FamilyPath:
     a = [float(z[i]) * a_scale for i in range(shape.u_free)]
-    c = [float(z[shape.u_free + j]) * _W_SCALE for j in range(shape.w_extra)]
+    c = [float(z[shape.u_free + j]) * W_SCALE for j in range(shape.w_extra)]
     return FamilyPath.of(problem, shape, a, c, float(z[shape.u_free + shape.w_extra]))
 
 
