@@ -35,6 +35,15 @@ _IPOPT_EXTRA: dict[str, Any] = {
 #: IPOPT's tolerance for the richer families is at least this: tighter changes their optimal cost by
 #: less than 1e-11 (relative) and costs iterations.
 _TOL_FLOOR = 1e-8
+#: The peak-locating stage's IPOPT: the Hessian of the Lagrangian made positive definite (CasADi's
+#: eigen-clip: eigenvalues at least 1e-4), which stops the Newton steps of 1e3-3e4 (scaled coefficients)
+#: along flat directions that sent some solves astray for 50-400 iterations; tolerances 3e-4 / 3e-3.
+_LOCATE: dict[str, Any] = {
+    "convexify_strategy": "eigen-clip",
+    "convexify_margin": 1e-4,
+    "ipopt.tol": 3e-4,
+    "ipopt.acceptable_tol": 3e-3,
+}
 
 
 @dataclass(frozen=True)
@@ -147,7 +156,7 @@ class FamilyNlp:
         self.nlp = driver.Nlp(
             f"ffplan_family_{shape.u_degree}_{shape.w_extra}_{key.objective.value}{'_coarse' * coarse}",
             {"x": z, "p": p_all, "f": obj, "g": gg},
-            driver.coarse_options(options) if coarse else options,
+            {**driver.coarse_options(options), **_LOCATE} if coarse else options,
             check_every=2,
         )
         self.lock = self.nlp.lock

@@ -48,6 +48,14 @@ _Step = tuple[FamilyPath, FamilyCertificate, FamilySegment, float]
 _KEEP_TOL = 1e-12
 
 
+#: Where the optimum does not depend on the duration (no limits, or min_time), the richer families'
+#: NLPs run at the duration (a power of two times the request's) that puts the warm start's epigraph in
+#: [1/4, 4]: then the peak-locating stage's Hessian floor and tolerances (solver.families.family_nlp)
+#: mean the same for every request, and a plan is the same whatever its duration (docs/method.md,
+#: "The richer families' local optima").
+_UNIT_BAND = 4.0
+
+
 def _a_scale(problem: SingleStepProblem) -> float:
     """Scale of the u-coefficients: a unit change of a_j / a_scale moves x by order one."""
     return 2.0 * problem.k.alpha3 * abs(problem.h) * 5.0
@@ -144,7 +152,7 @@ def optimise_family(
     t_nlp = duration  # the duration the NLP sees: rescaled when the optimum does not depend on it
     if objective is Objective.MIN_TIME or not limited:
         p0 = warm_epigraph(problem, shape, (u0, w0, float(z0[-2])), duration, tref, rlim, limits)
-        t_nlp = driver.balanced_duration(duration, p0)
+        t_nlp = driver.balanced_duration(duration, p0, _UNIT_BAND)
     checks: dict[str, float] = {}
 
     def epigraph(x0: list[float], p: list[float]) -> list[float]:
