@@ -26,9 +26,13 @@ W_SCALE = 16.0
 #: Stop after a few consecutive iterations at the acceptable level (the richer NLPs reach dual
 #: infeasibility ~1e-9 quickly, then stall on round-off); no minimum iterative refinement of the KKT
 #: solves; common subexpressions evaluated once. Measured in docs/method.md, "The richer families'
-#: local optima" (0.94 and 0.96 of the time per (8, 4) plan).
+#: local optima" (0.94 and 0.96 of the time per (8, 4) plan). No residual check of the KKT solves
+#: (``fast_step_computation``): on the bench's 102 requests with (8, 4), min_peak_torque / min_time /
+#: min ∫τ², the same IPOPT iterations, 0.94-0.99 of the time, every answer within 4e-12 but one
+#: peak 1.4e-5 higher and one duration 3.6e-9 longer.
 _IPOPT_EXTRA: dict[str, Any] = {
     "ipopt.acceptable_iter": 3,
+    "ipopt.fast_step_computation": "yes",
     **driver.NO_MIN_REFINEMENT,
     "oracle_options": {"cse": True},
 }
