@@ -35,10 +35,10 @@ FloatArray = npt.NDArray[np.float64]
 MIN_QUADRATURE_NODES = 31
 MIN_PEAK_NODES = 101
 MIN_X_GRID = 21
-#: The peak-locating (coarse) stage of a peak objective imposes |x| <= 1 − margin on a fixed grid of
-#: this many ω only, not at its time nodes' w: linear rows (no Hessian); the refined stage and the exact
-#: certificate still judge x. 0.91 of the time per (8, 4) plan on bench/plan_latency.py's requests; some
-#: answers moved to neighbouring local optima (docs/method.md, "The richer families' local optima").
+#: Both stages of a peak objective impose |x| <= 1 − margin on a fixed grid of this many ω only, not at
+#: their time nodes' w: linear rows (no Hessian); the exact certificate still judges x. 0.91 of the time
+#: per (8, 4) plan for the locating stage, 0.91-0.94 more for the refined one; some answers moved to
+#: neighbouring local optima (docs/method.md, "The richer families' local optima").
 COARSE_X_GRID = 41
 
 #: A member as a plan: its path, exact certificate, segment and dense cost.
@@ -120,7 +120,7 @@ def optimise_family(
     # a peak objective's uniform stage only locates the peaks: solved to coarse tolerances
     locate_key = replace(key, node_x=False, grid=max(key.grid, COARSE_X_GRID))
     locate = family_nlp(locate_key, settings, coarse=True) if peak else None
-    nlp = family_nlp(replace(key, lean=peak), settings)
+    nlp = family_nlp(replace(locate_key, lean=True) if peak else key, settings)
     a_scale = _a_scale(problem)
     tref = limits.torque if limits.torque is not None else (1.0, 1.0)
     rlim = limits.joint_rate if limits.joint_rate is not None else (1.0, 1.0)
