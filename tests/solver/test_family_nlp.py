@@ -11,6 +11,7 @@ local optima 2.9% apart (peak × T², which does not depend on the duration; doc
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import numpy as np
 import pytest
@@ -57,9 +58,16 @@ def test_an_unlimited_plan_is_the_same_whatever_its_duration() -> None:
 def test_min_time_under_a_q1_range_is_no_longer_than_a_smaller_familys() -> None:
     """The (8, 4) family contains the (6, 2) family: its min_time plan is no longer, it keeps the torque
     limits and the q1 range on its samples, and IPOPT converges well inside its iteration limits."""
-    kw = {"objective": Objective.MIN_TIME, "limits": Q1_LIMITS, "duration": 14.164214920188673}
-    smaller = ok_plan(solver.plan(Q1_START, Q1_GOAL, u_degree=6, w_extra=2, **kw))
-    result = solver.plan(Q1_START, Q1_GOAL, u_degree=8, w_extra=4, **kw)
+    plan_in = partial(
+        solver.plan,
+        Q1_START,
+        Q1_GOAL,
+        objective=Objective.MIN_TIME,
+        limits=Q1_LIMITS,
+        duration=14.164214920188673,
+    )
+    smaller = ok_plan(plan_in(u_degree=6, w_extra=2))
+    result = plan_in(u_degree=8, w_extra=4)
     plan = ok_plan(result)
     assert plan.duration <= smaller.duration * (1.0 + 1e-9)
     assert plan.duration < 17.5  # 21.18 s (the paper family's plan) before the convexified stage
@@ -77,11 +85,11 @@ def test_min_time_under_a_q1_range_is_no_longer_than_a_smaller_familys() -> None
 
 @pytest.mark.parametrize("duration", [2.5, 640.0])
 def test_the_scale_free_stage_plans_short_and_long_manoeuvres(duration: float) -> None:
-    """The same request at durations that put its epigraph 16⁻² to 16⁶ away from 1: planned, and at the
-    same peak × T² as at 10 s."""
-    kw = {"objective": Objective.MIN_PEAK_TORQUE, "u_degree": 8, "w_extra": 4}
-    ref = ok_plan(solver.plan(START, GOAL, duration=10.0, **kw))
-    plan = ok_plan(solver.plan(START, GOAL, duration=duration, **kw))
+    """The same request at 2.5 s and 640 s (its epigraph 16² times larger and 16⁶ times smaller than at
+    10 s): planned, and at the same peak × T² as at 10 s."""
+    plan_at = partial(solver.plan, START, GOAL, objective=Objective.MIN_PEAK_TORQUE, u_degree=8, w_extra=4)
+    ref = ok_plan(plan_at(duration=10.0))
+    plan = ok_plan(plan_at(duration=duration))
     np.testing.assert_allclose(
         np.array(plan.peak_torque) * duration**2, np.array(ref.peak_torque) * 100.0, rtol=1e-9
     )
