@@ -94,9 +94,10 @@ class FamilyNlp:
     without them). ``key.lean`` leaves out the plain rows at the clusters' own instants: a cluster's top
     is at least each of its three values, so the feasible set is the same (on the bench's (8, 4)
     requests the same optima to 6.6e-10, 9-11% less time per plan). ``coarse``: built with
-    :func:`solver.nlp.coarse_options` (the peak-locating stage; without ``lean``, which changes its
-    path). |x| <= 1 − margin holds on ``key.grid`` fixed ω and, with ``key.node_x``, at the nodes' own
-    w (the peak-locating stage has the fixed grid only, :data:`COARSE_X_GRID`).
+    :func:`solver.nlp.coarse_options` and ``_LOCATE``'s convexified Hessian (the peak-locating stage;
+    without ``lean``, which changes its path). |x| <= 1 − margin holds on ``key.grid`` fixed ω and, with
+    ``key.node_x``, at the nodes' own w (both stages of a peak objective have the fixed grid only,
+    :data:`solver.families.optimise.COARSE_X_GRID`).
     """
 
     def __init__(self, key: Structure, settings: SolverSettings, coarse: bool = False) -> None:
