@@ -140,11 +140,10 @@ def slot_options(options: Mapping[str, Any]) -> dict[str, Any]:
 
 def balanced_duration(duration: float, epigraph: float, band: float = 1e6) -> float:
     """The duration [s] at which to solve an NLP whose optimal path does not depend on the duration
-    (no limits, or ``min_time``; docs/method.md fact 5): T·2^k with k chosen so that the warm start's
-    squared peak ratio ``epigraph`` (P ∝ T⁻⁴) lands in [1/4, 4], or T itself when P already lies in
-    [1/band, band] (by default [1e-6, 1e6]: well-scaled requests are solved exactly as posed; the
-    richer families pass 4). Powers of two keep the arithmetic exact; this is what lets a 0.01 s
-    manoeuvre, or a system of 1e7 kg links, converge."""
+    (no limits, or ``min_time``; docs/method.md fact 5): T·2^k that puts the warm start's squared peak
+    ratio ``epigraph`` (P ∝ T⁻⁴) in [1/4, 4], or T itself when P lies in [1/band, band] (by default
+    [1e-6, 1e6]: well-scaled requests are solved as posed; the richer families pass 4). Powers of two
+    keep the arithmetic exact; this lets a 0.01 s manoeuvre, or a system of 1e7 kg links, converge."""
     if not (math.isfinite(epigraph) and epigraph > 0.0) or 1.0 / band <= epigraph <= band:
         return duration
     return math.ldexp(duration, round(math.log(epigraph) / math.log(16.0)))
