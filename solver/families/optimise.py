@@ -117,7 +117,8 @@ def optimise_family(
     )
     if peak:
         key = replace(key, clusters=peak_grid_clusters(key.peak_nodes))
-    # a peak objective's uniform stage only locates the peaks: solved to coarse tolerances
+    # a peak objective's uniform stage only locates the peaks (coarse tolerances, convexified Hessian);
+    # both of its stages have their x rows on the fixed COARSE_X_GRID only
     locate_key = replace(key, node_x=False, grid=max(key.grid, COARSE_X_GRID))
     locate = family_nlp(locate_key, settings, coarse=True) if peak else None
     nlp = family_nlp(replace(locate_key, lean=True) if peak else key, settings)
