@@ -171,10 +171,12 @@ def pack_step(
     taus: Any,
     q1_range: tuple[float, float] = (0.0, 0.0),
     edges: tuple[float, ...] = (0.0,) * 8,
+    ref_scale: float = 1.0,
 ) -> list[float]:
     """The :func:`step_params` vector of ``problem``: ``window`` is (x_lo, x_hi) (:func:`x_window`),
     ``q1_range`` the shoulder window (:func:`q1_window`), ``edges`` :func:`edge_flags`; the references
-    are :func:`limit_refs`'. Slot flags are 0.0, x and q1 slots evenly spaced."""
+    are :func:`limit_refs`', the objective's torque reference times ``ref_scale`` (the limits are not
+    scaled). Slot flags are 0.0, x and q1 slots evenly spaced."""
     k, refs = problem.k, limit_refs(torque_ref, rate_limit)
     weights: dict[str, Any] = {}
     if "slot_own" in params.sizes:
@@ -187,7 +189,8 @@ def pack_step(
         alpha=(k.alpha0, k.alpha1, k.alpha2, k.alpha3), w_in=problem.start.theta1, h=problem.h,
         u_in=problem.u_in, v_in=problem.v_in, v_fin=problem.v_fin, u_fin_rest=problem.u_fin_rest,
         sigma=float(problem.sigma), coef_scale=coef_scale, duration=duration, x_lo=window[0],
-        x_hi=window[1], torque_ref=torque_ref, torque_limit=refs.torque_limit,
+        x_hi=window[1], torque_ref=(torque_ref[0] * ref_scale, torque_ref[1] * ref_scale),
+        torque_limit=refs.torque_limit,
         rate_limit=refs.rate_limit, q1_range=q1_range, edges=edges, taus=taus,
         **weights,
     )  # fmt: skip

@@ -56,6 +56,17 @@ _KEEP_TOL = 1e-12
 _UNIT_BAND = 4.0
 
 
+def _epigraph_unit(epigraph: float) -> float:
+    """The factor 2^k of the torque reference that puts min_peak_torque's epigraph ``epigraph`` (the warm
+    start's, at the NLP's nodes) in [1/4, 4] (P scales as its inverse square), 1 when it lies there: under
+    limits the duration cannot be rescaled (:data:`_UNIT_BAND`), and without this an epigraph of 1e5
+    (no torque limit, P in N² m²) or 1e-8 (loose torque limits) met the locating stage's Hessian floor
+    and tolerances 1e9 times off scale."""
+    if not (math.isfinite(epigraph) and epigraph > 0.0) or 1.0 / _UNIT_BAND <= epigraph <= _UNIT_BAND:
+        return 1.0
+    return math.ldexp(1.0, round(math.log(epigraph) / math.log(4.0)))
+
+
 def _a_scale(problem: SingleStepProblem) -> float:
     """Scale of the u-coefficients: a unit change of a_j / a_scale moves x by order one."""
     return 2.0 * problem.k.alpha3 * abs(problem.h) * 5.0
@@ -132,7 +143,9 @@ def optimise_family(
             step.q1_window(problem, limits.q1, margin, goal_fixed=window is None),
         )
         edges = step.edge_flags(problem, limits.q1, goal_fixed=window is None, near=margin)
-        packed = step.pack_step(nlp.params, problem, a_scale, t_nlp, xw, tref, rlim, taus, q1, edges)
+        packed = step.pack_step(
+            nlp.params, problem, a_scale, t_nlp, xw, tref, rlim, taus, q1, edges, ref_scale
+        )
         return [*packed, problem.goal.theta0]
 
     t_lo, t_hi = (problem.goal.theta0, problem.goal.theta0) if window is None else (window.lo, window.hi)
@@ -154,6 +167,9 @@ def optimise_family(
     if objective is Objective.MIN_TIME or not limited:
         p0 = warm_epigraph(problem, shape, (u0, w0, float(z0[-2])), duration, tref, rlim, limits)
         t_nlp = driver.balanced_duration(duration, p0, _UNIT_BAND)
+    ref_scale = 1.0  # min_peak_torque under limits: the epigraph's unit (the limits' rows keep theirs)
+    if objective is Objective.MIN_PEAK_TORQUE and limited:
+        ref_scale = _epigraph_unit(float(nlp.check(z0, base(settings.margin, uniform))[0]))
     checks: dict[str, float] = {}
 
     def epigraph(x0: list[float], p: list[float]) -> list[float]:
@@ -193,7 +209,7 @@ def optimise_family(
     # For ∫τ² the Gauss–Legendre cost is the dense one (to ~1e-9), so a clearly better NLP optimum than
     # the warm start needs no dense check (both measured by the NLP, at its duration).
     decisive = objective is Objective.MIN_TORQUE_SQUARED and nlp_cost < cost0 * (1.0 - 1e-6)
-    nlp_cost = criterion(objective).from_nlp(nlp_cost, t_nlp, duration)  # in the request's units
+    nlp_cost = ref_scale * criterion(objective).from_nlp(nlp_cost, t_nlp, duration)  # the request's units
     solver_stats = replace(run.stats, objective=nlp_cost)
     theta0_final = float(z[nlp.n_z - 2])
 

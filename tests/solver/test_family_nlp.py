@@ -6,6 +6,9 @@ flat directions; the QA round 4 reproducer below (Table 1, min_time under torque
 then ran 400 iterations and answered the paper family's 21.18 s, where the (6, 2) family reaches
 17.83 s. Before it ran scale-free, the same unlimited request planned at 10 s and at 160 s ended at
 local optima 2.9% apart (peak × T², which does not depend on the duration; docs/method.md fact 5).
+Under limits the duration cannot be rescaled; min_peak_torque's epigraph is put in [1/4, 4] by its
+torque reference instead: with joint-rate limits only (P in N² m²) the convexified stage had refused a
+request the unconvexified one planned (QA round 5).
 """
 
 from __future__ import annotations
@@ -93,3 +96,67 @@ def test_the_scale_free_stage_plans_short_and_long_manoeuvres(duration: float) -
     np.testing.assert_allclose(
         np.array(plan.peak_torque) * duration**2, np.array(ref.peak_torque) * 100.0, rtol=1e-9
     )
+
+
+#: QA round 5: (8, 4) min_peak_torque under joint-rate limits only [rad/s] (Table 1, T [s]).
+RATE_START = JointConfig(0.18617514082889297, -1.073127494335112, 1.7651102590595396)
+RATE_GOAL = JointConfig(0.6165282913180865, -1.3892336322489598, -0.5781979092330738)
+RATE_LIMITS = Limits(joint_rate=(0.5647746198449395, 1.0699823876724954))
+RATE_DURATION = 2.969325715063409
+
+
+def test_min_peak_torque_under_rate_limits_only_is_planned_within_them() -> None:
+    """Refused (limits_infeasible, IPOPT at its iteration limit) while the epigraph (about 550 N² m²) met
+    the locating stage's floor unscaled; planned as one step, no higher than the (6, 2) family's plan,
+    with the rates within their limits on the samples."""
+    plan_in = partial(
+        solver.plan,
+        RATE_START,
+        RATE_GOAL,
+        objective=Objective.MIN_PEAK_TORQUE,
+        limits=RATE_LIMITS,
+        duration=RATE_DURATION,
+        method=solver.Method.SINGLE_STEP,
+    )
+    smaller = ok_plan(plan_in(u_degree=6, w_extra=2))
+    result = plan_in(u_degree=8, w_extra=4)
+    plan = ok_plan(result)
+    assert max(plan.peak_torque) <= max(smaller.peak_torque) * (1.0 + 1e-9)
+    assert result.solver is not None and result.solver.iterations < 100
+    assert_boundary_conditions(plan, REF, _as_tuple(RATE_START), _as_tuple(RATE_GOAL))
+    assert_momentum_ivp(plan, REF)
+    assert RATE_LIMITS.joint_rate is not None
+    rates = (np.max(np.abs(np.gradient(plan.samples.q1, plan.samples.t))), np.max(np.abs(plan.samples.d_q2)))
+    for rate, limit in zip(rates, RATE_LIMITS.joint_rate, strict=True):
+        assert rate <= limit * (1.0 + 1e-3)
+    for peak, limit in zip(plan.peak_joint_rate, RATE_LIMITS.joint_rate, strict=True):
+        assert peak <= limit * (1.0 + 1e-9)
+
+
+#: QA round 5: (4, 2) min_peak_torque with θ0_fin in a window (Table 1), under torque limits [N m] that
+#: its plan (peaks near 0.136 N m) cannot reach.
+LOOSE_START = JointConfig(-0.3268462165815811, -1.6704980104875702, -4.182356204617341)
+LOOSE_GOAL = JointConfig(-0.969786099673565, -0.9228423664754812, -3.021828386768807)
+LOOSE_WINDOW = solver.AttitudeWindow(-1.0499562283122592, -0.8896159710348708)
+LOOSE_LIMITS = Limits(torque=(1255.388007052404, 1255.388007052404))
+
+
+def test_torque_limits_that_cannot_bind_leave_the_plan() -> None:
+    """Limits 9000 times the plan's peaks put the epigraph (τ/τ_max)² near 1e-8, where IPOPT's tolerances
+    stopped the NLP early: 0.155 N m (0.230 with the convexified stage unscaled) against 0.136 N m without
+    the limits. With the epigraph's unit, the same plan either way."""
+    plan_with = partial(
+        solver.plan,
+        LOOSE_START,
+        LOOSE_GOAL,
+        duration=49.36562939917961,
+        objective=Objective.MIN_PEAK_TORQUE,
+        u_degree=4,
+        w_extra=2,
+        goal_attitude=LOOSE_WINDOW,
+    )
+    free = ok_plan(plan_with())
+    limited = ok_plan(plan_with(limits=LOOSE_LIMITS))
+    np.testing.assert_allclose(limited.peak_torque, free.peak_torque, rtol=1e-6)
+    assert LOOSE_WINDOW.lo <= limited.theta0_final <= LOOSE_WINDOW.hi
+    assert_momentum_ivp(limited, REF)
