@@ -37,7 +37,8 @@ MIN_PEAK_NODES = 101
 MIN_X_GRID = 21
 #: Both stages of a peak objective impose |x| <= 1 − margin on a fixed grid of this many ω only, not at
 #: their time nodes' w: linear rows (no Hessian); the exact certificate still judges x. 0.91 of the time
-#: per (8, 4) plan for the locating stage, 0.91-0.94 more for the refined one; some answers moved to
+#: per (8, 4) plan for the locating stage, 0.91 / 0.90 more (min_peak_torque / min_time) for the refined
+#: one; some answers moved to
 #: neighbouring local optima (docs/method.md, "The richer families' local optima").
 COARSE_X_GRID = 41
 
@@ -51,8 +52,8 @@ _KEEP_TOL = 1e-12
 #: Where the optimum does not depend on the duration (no limits, or min_time), the richer families'
 #: NLPs run at the duration (a power of two times the request's) that puts the warm start's epigraph in
 #: [1/4, 4]: then the peak-locating stage's Hessian floor and tolerances (solver.families.family_nlp)
-#: mean the same for every request, and a plan is the same whatever its duration (docs/method.md,
-#: "The richer families' local optima").
+#: mean the same for every request, and a plan is the same whatever its duration (bit for bit at
+#: power-of-two multiples, to ~1e-6 otherwise; docs/method.md, "The richer families' local optima").
 _UNIT_BAND = 4.0
 
 

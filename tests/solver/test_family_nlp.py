@@ -44,9 +44,11 @@ def _as_tuple(q: JointConfig) -> tuple[float, float, float]:
 
 def test_an_unlimited_plan_is_the_same_whatever_its_duration() -> None:
     """Without limits the optimal path does not depend on the duration and the peaks scale as 1/T²: the
-    (8, 4) family's min_peak_torque plans of one request at 10, 40 and 160 s have the same peak × T²."""
+    (8, 4) family's min_peak_torque plans of one request at 10, 40 and 160 s have the same peak × T²
+    (to 1e-9: power-of-two multiples of one duration give the NLP the same numbers), and so has the plan
+    at 13 s (to 1e-5: the same NLP at a duration 1.3 times that; measured 1.3e-6)."""
     scaled = []
-    for duration in (10.0, 40.0, 160.0):
+    for duration in (10.0, 40.0, 160.0, 13.0):
         result = solver.plan(
             START, GOAL, duration=duration, objective=Objective.MIN_PEAK_TORQUE, u_degree=8, w_extra=4
         )
@@ -54,8 +56,9 @@ def test_an_unlimited_plan_is_the_same_whatever_its_duration() -> None:
         assert_boundary_conditions(plan, REF, _as_tuple(START), _as_tuple(GOAL))
         assert_momentum_ivp(plan, REF)
         scaled.append(np.array(plan.peak_torque) * duration**2)
-    for other in scaled[1:]:
+    for other in scaled[1:3]:
         np.testing.assert_allclose(other, scaled[0], rtol=1e-9)
+    np.testing.assert_allclose(scaled[3], scaled[0], rtol=1e-5)
 
 
 def test_min_time_under_a_q1_range_is_no_longer_than_a_smaller_familys() -> None:
